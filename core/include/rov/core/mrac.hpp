@@ -1,0 +1,316 @@
+// Direct model reference adaptive controller (MRAC) of Sections 3 and 5:
+// adaptive feedback linearization in the earth-fixed frame (Section 3.1), reference model
+// decomposition (RMD, Sections 3.2 and 4.1) and reference model adjustment (RMA, 3.3).
+//
+// The controller is a pure step: step(measurement, reference, dt) -> command, with all
+// state inside the object; fixed-size Eigen types only, no heap, no exceptions, no I/O.
+//
+// One step, in order (k is this sample):
+//   1. guards: dt in (0, dt_max], finite measurement and reference; otherwise a zero
+//      command, a fault flag, and no state change;
+//   2. reference model per DOF (34): x_d'' = f_a (omega_0^2 (r - x_d) - 2 zeta omega_0 x_d'),
+//      first with f_a = 1;
+//   3. earth-frame rate x' = J q' (2), errors x~ = x - x_d, x~' = x' - x_d';
+//   4. commanded acceleration by pole placement (22): a_x = x_d'' - 2 lambda x~' - lambda^2 x~,
+//      and its vehicle-frame form a_q = J^-1 (a_x - J' q') from (19);
+//   5. control law (16), (48): tau = M^ a_q + n^ = Phi(x, q', a_q) theta^;
+//   6. RMA (33), in the same step: if |tau_i| > tau_max,i then f_a,i = tau_max,i/|tau_i|,
+//      the reference acceleration is scaled and steps 4-5 are recomputed before the
+//      command leaves the controller;
+//   7. tracking measure (23): s = x~' + lambda x~ (= y - y_d with y = x' + lambda x (47));
+//      with RMD the adaptation uses s' of (45) instead;
+//   8. update law (28)/(44)/(49) with the normalization of Section 5,
+//      Phi -> Phi / (1 + |Phi|_F^2)   (for N = 1: phi / (1 + phi phi^T)),
+//      theta^' = -Gamma^-1 Phi_n^T J^-1 s,  integrated over the step (explicit Euler:
+//      theta^_{k+1} = theta^_k + dt theta^'), then the optional projection onto
+//      [theta_min, theta_max] (component-wise clamp);
+//   9. the reference model is propagated exactly to k+1 with the f_a of this step.
+// The command of sample k uses theta^_k (the estimate before this step's update).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "rov/core/faults.hpp"
+#include "rov/core/reference_model.hpp"
+#include "rov/core/rma.hpp"
+#include "rov/core/rmd_filter.hpp"
+
+namespace rov::core {
+
+template <class Model>
+class MracController {
+ public:
+  using S = typename Model::Scalar;
+  static constexpr int N = Model::kDof;
+  static constexpr int P = Model::kParams;
+  using Vec = Eigen::Matrix<S, N, 1>;
+  using ParamVec = Eigen::Matrix<S, P, 1>;
+  using Regressor = Eigen::Matrix<S, N, P>;
+
+  struct Config {
+    Vec omega0_rad_s = Vec::Constant(S(0.25));  ///< reference-model natural frequency, eq (34)
+    Vec zeta = Vec::Constant(S(1));             ///< reference-model relative damping, eq (34)
+    Vec lambda_rad_s = Vec::Constant(S(0.25));  ///< pole of (22)-(23); lambda <= omega_0 keeps (36) SPR
+    ParamVec gamma_inv = ParamVec::Ones();      ///< diagonal of Gamma^-1, eq (28)
+    ParamVec theta0 = ParamVec::Ones();         ///< initial estimate theta^(0)
+    bool normalize = true;                      ///< Section 5 normalization of the regressor
+
+    bool rmd_enabled = false;                   ///< use s' (45) in the update law (44)
+    Vec rmd_t_m_s = Vec::Constant(S(1));        ///< T_m, estimate of the thruster time constant [s]
+    Vec rmd_t_n_s = Vec::Constant(S(0.05));     ///< T_n of A(s) = T_n s + 1, eq (38) [s]
+
+    bool rma_enabled = false;                   ///< reference model adjustment, eq (33)
+    Vec rma_tau_max = Vec::Constant(S(1));      ///< per-DOF limit [N or N m]
+
+    bool projection_enabled = false;            ///< clamp theta^ to the bounds after each update
+    ParamVec theta_min = ParamVec::Zero();
+    ParamVec theta_max = ParamVec::Constant(S(1e6));
+
+    S dt_nominal_s = S(0.02);                   ///< loop period the RMD lags are built for [s]
+    S dt_max_s = S(0.1);                        ///< a larger dt is refused (fault, zero command) [s]
+  };
+
+  struct Measurement {
+    Vec x = Vec::Zero();     ///< earth-fixed position/attitude x (eta) [m, rad]
+    Vec qdot = Vec::Zero();  ///< vehicle-fixed velocity q' (nu) [m/s, rad/s]
+  };
+
+  struct Reference {
+    Vec r = Vec::Zero();  ///< reference input r of eq (34) [m, rad]
+  };
+
+  struct Command {
+    Vec tau = Vec::Zero();  ///< generalized force tau [N, N m]; zero when !valid
+    FaultSet faults{};      ///< faults seen in this step
+    bool valid = false;     ///< false: the step was refused and tau is the safe zero
+  };
+
+  explicit MracController(const Model& model = Model{}) : model_(model) {}
+
+  /// Validates and takes a configuration; on success the controller is reset.
+  ConfigError configure(const Config& cfg) {
+    const ConfigError err = validate(cfg);
+    if (err != ConfigError::kOk) {
+      return err;
+    }
+    cfg_ = cfg;
+    for (int i = 0; i < N; ++i) {
+      ref_[i].set_parameters(cfg.omega0_rad_s(i), cfg.zeta(i));
+      rmd_[i].configure(cfg.rmd_t_m_s(i), cfg.rmd_t_n_s(i), cfg.dt_nominal_s);
+    }
+    configured_ = true;
+    reset();
+    return ConfigError::kOk;
+  }
+
+  /// Forgets the trajectory: estimates back to theta0, the reference model restarts from
+  /// the next measurement. Latched faults are kept (clear_faults() clears them).
+  void reset() {
+    theta_hat_ = cfg_.theta0;
+    started_ = false;
+    for (int i = 0; i < N; ++i) {
+      rmd_[i].reset();
+    }
+    f_a_.setOnes();
+    s_.setZero();
+    s_adapt_.setZero();
+    tau_first_.setZero();
+  }
+
+  Command step(const Measurement& m, const Reference& ref, S dt_s) {
+    Command out;
+    if (!configured_) {
+      out.faults.set(Fault::kNotConfigured);
+      return refuse(out);
+    }
+    // 1. Guards. Nothing below runs on garbage.
+    if (!std::isfinite(dt_s)) {
+      out.faults.set(Fault::kDtNonFinite);
+    } else if (!(dt_s > S(0))) {
+      out.faults.set(Fault::kDtNonPositive);
+    } else if (dt_s > cfg_.dt_max_s) {
+      out.faults.set(Fault::kDtTooLarge);
+    }
+    if (!m.x.allFinite() || !m.qdot.allFinite()) {
+      out.faults.set(Fault::kMeasurementNonFinite);
+    }
+    if (!ref.r.allFinite()) {
+      out.faults.set(Fault::kReferenceNonFinite);
+    }
+    const auto kin = model_.kinematics(m.x);
+    if (!kin.regular()) {
+      out.faults.set(Fault::kKinematicsSingular);
+    }
+    if (out.faults.any()) {
+      return refuse(out);
+    }
+
+    const Vec& xdot = kin.to_earth(m.qdot);  // eq (2)
+    if (!started_) {
+      // Bumpless start: the reference model begins at the measured state.
+      for (int i = 0; i < N; ++i) {
+        ref_state_[i].x_d = m.x(i);
+        ref_state_[i].xdot_d = xdot(i);
+      }
+      started_ = true;
+    }
+
+    Vec& x_d = x_d_step_;
+    Vec& xdot_d = xdot_d_step_;
+    for (int i = 0; i < N; ++i) {
+      x_d(i) = ref_state_[i].x_d;
+      xdot_d(i) = ref_state_[i].xdot_d;
+    }
+    const Vec e = m.x - x_d;        // x~
+    const Vec edot = xdot - xdot_d;  // x~'
+    const Vec& lambda = cfg_.lambda_rad_s;
+    // eq (22) without the feed-forward: -2 lambda x~' - lambda^2 x~
+    const Vec feedback = -(S(2) * lambda.cwiseProduct(edot) + lambda.cwiseProduct(lambda).cwiseProduct(e));
+
+    // 2.-5. First pass with f_a = 1.
+    f_a_.setOnes();
+    Regressor phi;
+    Vec tau = command_for(m, kin, ref, feedback, phi);
+    tau_first_ = tau;
+
+    // 6. RMA, eq (33), acting in this step.
+    if (cfg_.rma_enabled) {
+      bool adjusted = false;
+      for (int i = 0; i < N; ++i) {
+        f_a_(i) = rma_factor(cfg_.rma_tau_max(i), tau(i));
+        adjusted = adjusted || f_a_(i) < S(1);
+      }
+      if (adjusted) {
+        tau = command_for(m, kin, ref, feedback, phi);
+      }
+    }
+    if (!tau.allFinite()) {
+      out.faults.set(Fault::kCommandNonFinite);
+      return refuse(out);
+    }
+
+    // 7. Tracking measure, eq (23), and the RMD error s', eq (45).
+    s_ = edot + lambda.cwiseProduct(e);
+    if (cfg_.rmd_enabled) {
+      for (int i = 0; i < N; ++i) {
+        const S y = xdot(i) + lambda(i) * m.x(i);      // eq (47)
+        const S y_d = xdot_d(i) + lambda(i) * x_d(i);  // eq (35)
+        s_adapt_(i) = rmd_[i].update(y, y_d, dt_s);
+      }
+    } else {
+      s_adapt_ = s_;
+    }
+
+    // 8. Update law (28) / (44) / (49) with the Section 5 normalization.
+    const Vec& s_vehicle = kin.error_to_vehicle(s_adapt_);
+    ParamVec theta_dot;
+    if (cfg_.normalize) {
+      const S norm = S(1) + phi.squaredNorm();
+      theta_dot = -(cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle)) / norm;
+    } else {
+      theta_dot = -cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle);
+    }
+    ParamVec next = theta_hat_ + dt_s * theta_dot;
+    if (cfg_.projection_enabled) {
+      next = next.cwiseMax(cfg_.theta_min).cwiseMin(cfg_.theta_max);
+    }
+    if (next.allFinite()) {
+      theta_hat_ = next;
+    } else {
+      out.faults.set(Fault::kEstimateNonFinite);  // keep the last finite estimate
+      latched_.merge(out.faults);
+    }
+
+    // 9. Reference model to k+1 with this step's f_a.
+    for (int i = 0; i < N; ++i) {
+      ref_[i].propagate(ref_state_[i], ref.r(i), f_a_(i), dt_s);
+    }
+
+    out.tau = tau;
+    out.valid = true;
+    return out;
+  }
+
+  [[nodiscard]] const Config& config() const { return cfg_; }
+  [[nodiscard]] const ParamVec& theta_hat() const { return theta_hat_; }
+  /// Reference-model state x_d, x_d' that the last step tracked [m, rad; m/s, rad/s].
+  [[nodiscard]] const Vec& x_d() const { return x_d_step_; }
+  [[nodiscard]] const Vec& xdot_d() const { return xdot_d_step_; }
+  /// Reference-model state propagated for the next sample.
+  [[nodiscard]] ReferenceModelState<S> next_reference_state(int i) const { return ref_state_[i]; }
+  /// RMA factors used in the last step (1 where RMA is off or idle).
+  [[nodiscard]] const Vec& f_a() const { return f_a_; }
+  /// Tracking measure s (23) of the last step.
+  [[nodiscard]] const Vec& s() const { return s_; }
+  /// Error that drove the last update: s, or s' (45) with RMD on.
+  [[nodiscard]] const Vec& s_adapt() const { return s_adapt_; }
+  /// Command of the first pass of the last step, before RMA.
+  [[nodiscard]] const Vec& tau_unadjusted() const { return tau_first_; }
+  [[nodiscard]] FaultSet latched_faults() const { return latched_; }
+  void clear_faults() { latched_.clear(); }
+  [[nodiscard]] const Model& model() const { return model_; }
+
+  static ConfigError validate(const Config& c) {
+    if (!c.omega0_rad_s.allFinite() || !c.zeta.allFinite() || !c.lambda_rad_s.allFinite() ||
+        !c.gamma_inv.allFinite() || !c.theta0.allFinite() || !c.rmd_t_m_s.allFinite() ||
+        !c.rmd_t_n_s.allFinite() || !c.rma_tau_max.allFinite() || !c.theta_min.allFinite() ||
+        !c.theta_max.allFinite() || !std::isfinite(c.dt_max_s) || !std::isfinite(c.dt_nominal_s)) {
+      return ConfigError::kNonFinite;
+    }
+    if ((c.omega0_rad_s.array() <= S(0)).any()) return ConfigError::kOmegaNotPositive;
+    if ((c.zeta.array() <= S(0)).any()) return ConfigError::kZetaNotPositive;
+    if ((c.lambda_rad_s.array() <= S(0)).any()) return ConfigError::kLambdaNotPositive;
+    if ((c.gamma_inv.array() < S(0)).any()) return ConfigError::kGammaNotPositive;
+    if (!(c.dt_max_s > S(0)) || !(c.dt_nominal_s > S(0))) return ConfigError::kDtMaxNotPositive;
+    if (c.rmd_enabled && ((c.rmd_t_m_s.array() < S(0)).any() || (c.rmd_t_n_s.array() <= S(0)).any())) {
+      return ConfigError::kRmdTimeConstant;
+    }
+    if (c.rma_enabled && (c.rma_tau_max.array() <= S(0)).any()) return ConfigError::kRmaLimitNotPositive;
+    if (c.projection_enabled &&
+        ((c.theta_min.array() > c.theta_max.array()).any() || (c.theta0.array() < c.theta_min.array()).any() ||
+         (c.theta0.array() > c.theta_max.array()).any())) {
+      return ConfigError::kProjectionBounds;
+    }
+    return ConfigError::kOk;
+  }
+
+ private:
+  /// Steps 2, 4 and 5 for the current f_a_: reference acceleration, a_x (22), a_q (19),
+  /// the regressor and tau = Phi theta^ (16). Fills phi.
+  template <class Kin>
+  Vec command_for(const Measurement& m, const Kin& kin, const Reference& ref, const Vec& feedback, Regressor& phi) const {
+    Vec a_x;
+    for (int i = 0; i < N; ++i) {
+      a_x(i) = ref_[i].acceleration(ref_state_[i], ref.r(i), f_a_(i)) + feedback(i);  // eq (22)
+    }
+    const Vec& a_q = kin.accel_to_vehicle(a_x, m.qdot);  // eq (19)
+    model_.regressor(m.x, m.qdot, a_q, phi);
+    return phi * theta_hat_;  // eq (16) / (48)
+  }
+
+  Command refuse(Command& out) {
+    latched_.merge(out.faults);
+    out.tau.setZero();
+    out.valid = false;
+    return out;
+  }
+
+  Model model_;
+  Config cfg_{};
+  bool configured_ = false;
+  bool started_ = false;
+  ParamVec theta_hat_ = ParamVec::Zero();
+  ReferenceModel2<S> ref_[N];
+  ReferenceModelState<S> ref_state_[N];
+  RmdFilter<S> rmd_[N];
+  Vec x_d_step_ = Vec::Zero();
+  Vec xdot_d_step_ = Vec::Zero();
+  Vec f_a_ = Vec::Ones();
+  Vec s_ = Vec::Zero();
+  Vec s_adapt_ = Vec::Zero();
+  Vec tau_first_ = Vec::Zero();
+  FaultSet latched_{};
+};
+
+}  // namespace rov::core

@@ -1,0 +1,107 @@
+// One control cycle, read -> update -> write (the ros2_control shape), shared by the
+// simulator and the firmware. It owns no loop and no timing: the caller (rov_sim's
+// simulated-time loop, rov_firmware's real-time loop) calls run_once() once per period.
+//
+// Safety rules applied here, whatever the controller:
+//  - no valid motion sample yet, or none for `stale_limit` cycles: zero thrust;
+//  - a step the controller refuses (bad dt, non-finite input or output): zero thrust;
+//  - the output's setpoints are checked finite before they are written.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "rov/core/faults.hpp"
+#include "rov/hal/hal.hpp"
+
+namespace rov::hal {
+
+struct CycleReport {
+  Status sensor = Status::kNoData;  ///< what the motion sensor said this cycle
+  Status output = Status::kOk;      ///< what the thruster output said
+  bool controlled = false;          ///< false: zero thrust was sent (see the counters)
+  core::FaultSet faults{};          ///< controller faults of this cycle
+};
+
+struct CycleCounters {
+  std::uint64_t cycles = 0;
+  std::uint64_t stale_cycles = 0;        ///< cycles sent as zero because motion data was stale
+  std::uint64_t refused_steps = 0;       ///< cycles the controller refused
+  std::uint64_t output_errors = 0;       ///< writes that did not return kOk
+};
+
+/// Io maps between the HAL and the controller:
+///   bool Io::measurement(const MotionSample&, typename Controller::Measurement&)
+///   void Io::setpoints(const typename Controller::Command&, ThrusterSetpoints&)
+template <class Controller, class Io>
+class ControlCycle {
+ public:
+  using Reference = typename Controller::Reference;
+
+  ControlCycle(Controller& controller, Io& io, MotionSensor& sensor, ThrusterOutput& output,
+               std::uint32_t stale_limit_cycles)
+      : controller_(controller), io_(io), sensor_(sensor), output_(output), stale_limit_(stale_limit_cycles) {}
+
+  CycleReport run_once(const Reference& ref, double dt_s) {
+    CycleReport rep;
+    ++counters_.cycles;
+    MotionSample sample;
+    rep.sensor = sensor_.read(sample);
+    if (rep.sensor == Status::kOk) {
+      last_ = sample;
+      have_sample_ = true;
+      age_cycles_ = 0;
+    } else if (age_cycles_ < UINT32_MAX) {
+      ++age_cycles_;
+    }
+
+    ThrusterSetpoints sp;
+    sp.count = output_.thruster_count();
+    typename Controller::Measurement meas;
+    if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
+      ++counters_.stale_cycles;
+    } else {
+      const auto cmd = controller_.step(meas, ref, static_cast<typename Controller::S>(dt_s));
+      rep.faults = cmd.faults;
+      if (cmd.valid) {
+        io_.setpoints(cmd, sp);
+        rep.controlled = all_finite(sp);
+        if (!rep.controlled) {
+          sp.thrust.fill(0.0);
+        }
+      } else {
+        ++counters_.refused_steps;
+      }
+    }
+    rep.output = output_.write(sp);
+    if (rep.output != Status::kOk) {
+      ++counters_.output_errors;
+    }
+    return rep;
+  }
+
+  [[nodiscard]] const CycleCounters& counters() const { return counters_; }
+  [[nodiscard]] const MotionSample& last_sample() const { return last_; }
+
+ private:
+  static bool all_finite(const ThrusterSetpoints& sp) {
+    for (std::size_t i = 0; i < sp.count && i < sp.thrust.size(); ++i) {
+      if (!std::isfinite(sp.thrust[i])) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  Controller& controller_;
+  Io& io_;
+  MotionSensor& sensor_;
+  ThrusterOutput& output_;
+  std::uint32_t stale_limit_;
+  std::uint32_t age_cycles_ = 0;
+  bool have_sample_ = false;
+  MotionSample last_{};
+  CycleCounters counters_{};
+};
+
+}  // namespace rov::hal

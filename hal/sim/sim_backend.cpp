@@ -1,0 +1,27 @@
+#include "sim_backend.hpp"
+
+#include "rov/core/angle.hpp"
+
+namespace rov::hal::sim {
+
+Status SimYawSensor::read(MotionSample& out) {
+  if (silent_) {
+    return Status::kNoData;
+  }
+  out = MotionSample{};
+  out.stamp_ns = clock_.now_ns();
+  out.eta[5] = core::wrap_pi(plant_.state().psi_rad);
+  out.nu[5] = plant_.state().r_rad_s;
+  out.valid_mask = static_cast<std::uint16_t>((1U << 5) | (1U << (6 + 5)));
+  return Status::kOk;
+}
+
+Status SimYawActuator::write(const ThrusterSetpoints& sp) {
+  if (sp.count != 1) {
+    return Status::kBadArgument;
+  }
+  tau_c_ = sp.thrust[0];
+  return Status::kOk;
+}
+
+}  // namespace rov::hal::sim

@@ -1,0 +1,13 @@
+# Simulated plant (used by the simulator HAL backend) and the rov_sim host binary.
+add_library(rov_plant STATIC plant/yaw_plant.cpp)
+target_include_directories(rov_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plant)
+target_link_libraries(rov_plant PRIVATE rov_warnings)
+
+# Everything of rov_sim except main(), so tests and benchmarks drive the same code.
+add_library(rov_sim_lib STATIC src/paper.cpp src/nyquist.cpp src/atomic_file.cpp)
+target_include_directories(rov_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rov_sim_lib PUBLIC rov_core rov_hal rov_hal_sim PRIVATE rov_warnings)
+
+add_executable(rov_sim src/main.cpp)
+target_link_libraries(rov_sim PRIVATE rov_sim_lib rov_warnings)
+target_compile_definitions(rov_sim PRIVATE ROV_SIM_PLOT_DIR_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/plot")

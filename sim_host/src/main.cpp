@@ -1,0 +1,202 @@
+// rov_sim: the host simulation. Subcommands:
+//   rov_sim paper   --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]
+//   rov_sim nyquist --out DIR [--no-plot]
+// Usage errors print one line to stderr and exit 2 before any file is created.
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "atomic_file.hpp"
+#include "nyquist.hpp"
+#include "paper.hpp"
+
+extern char** environ;
+
+namespace {
+
+using rov::sim::PaperSettings;
+
+constexpr const char* kUsage =
+    "usage: rov_sim paper --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]\n"
+    "       rov_sim nyquist --out DIR [--no-plot]\n";
+
+struct Options {
+  std::string command;
+  std::string out_dir;
+  std::optional<int> case_number;
+  bool plot = true;
+  PaperSettings settings;
+};
+
+struct UsageError {
+  std::string message;
+};
+
+bool parse_number(const char* text, double& out) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || errno != 0 || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+std::optional<UsageError> parse(int argc, char** argv, Options& o) {
+  if (argc < 2) return UsageError{"missing subcommand (paper or nyquist)"};
+  o.command = argv[1];
+  if (o.command != "paper" && o.command != "nyquist") return UsageError{"unknown subcommand '" + o.command + "'"};
+  const bool paper = o.command == "paper";
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) return nullptr;
+      (void)name;
+      return argv[++i];
+    };
+    if (a == "--out") {
+      const char* v = value("--out");
+      if (v == nullptr || *v == '\0') return UsageError{"--out needs a directory"};
+      o.out_dir = v;
+    } else if (a == "--no-plot") {
+      o.plot = false;
+    } else if (paper && a == "--case") {
+      const char* v = value("--case");
+      if (v == nullptr) return UsageError{"--case needs a number 1-6"};
+      double n = 0;
+      if (!parse_number(v, n) || n != std::floor(n) || n < 1 || n > 6) {
+        return UsageError{std::string("unknown case '") + v + "' (cases are 1-6)"};
+      }
+      o.case_number = static_cast<int>(n);
+    } else if (paper && (a == "--amplitude" || a == "--period" || a == "--duration")) {
+      const char* v = value(a.c_str());
+      double x = 0;
+      if (v == nullptr || !parse_number(v, x) || !(x > 0)) return UsageError{a + " needs a positive number"};
+      if (a == "--amplitude") o.settings.ref_amplitude_rad = x;
+      if (a == "--period") o.settings.ref_period_s = x;
+      if (a == "--duration") {
+        if (x > 1e5) return UsageError{"--duration is limited to 100000 s"};
+        o.settings.duration_s = x;
+      }
+    } else {
+      return UsageError{"unknown option '" + a + "' for " + o.command};
+    }
+  }
+  if (o.out_dir.empty()) return UsageError{"--out DIR is required"};
+  return std::nullopt;
+}
+
+std::string env_or(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return (v != nullptr && *v != '\0') ? std::string(v) : std::string(fallback);
+}
+
+/// Runs the plotting script; returns an empty string on success.
+std::string run_plot(const std::string& script, const std::vector<std::string>& args) {
+  const std::string python = env_or("ROV_SIM_PYTHON", "/usr/bin/python3");
+  const std::string dir = env_or("ROV_SIM_PLOT_DIR", ROV_SIM_PLOT_DIR_DEFAULT);
+  std::vector<std::string> argv_s{python, dir + "/" + script};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (rc != 0) return "cannot run " + python + ": " + std::strerror(rc);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return std::string("waitpid: ") + std::strerror(errno);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    return "plotting with " + script + " failed (needs python3-matplotlib; --no-plot skips plots)";
+  }
+  return {};
+}
+
+int run_paper(const Options& o) {
+  std::printf("%-4s %-48s %9s %9s %12s %10s %12s\n", "case", "description", "m_hat", "d_hat", "rms_err[deg]",
+              "saturated", "max|tau_c|");
+  for (const auto& c : rov::sim::paper_cases()) {
+    if (o.case_number && *o.case_number != c.number) continue;
+    const auto res = rov::sim::run_paper_case(c, o.settings);
+    if (res.rows.empty()) {
+      std::fprintf(stderr, "rov_sim: case %d: invalid controller settings\n", c.number);
+      return 1;
+    }
+    const std::string base = o.out_dir + "/case" + std::to_string(c.number);
+    if (auto err = rov::sim::write_case_csv(base + ".csv", res.rows); !err.empty()) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return 1;
+    }
+    const auto& s = res.summary;
+    std::printf("%-4s %-48s %9.2f %9.2f %12.3f %9.1f%% %12.1f\n", c.roman, c.title, s.m_hat_final, s.d_hat_final,
+                s.rms_error_rad * 180.0 / M_PI, 100.0 * s.saturated_share, s.max_abs_tau_c);
+    std::fflush(stdout);
+    if (o.plot) {
+      const std::string title = std::string("Case ") + c.roman + ": " + c.title;
+      if (auto err = run_plot("plot_case.py", {base + ".csv", base + ".png", title}); !err.empty()) {
+        std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+        return 1;
+      }
+    }
+  }
+  return 0;
+}
+
+int run_nyquist(const Options& o) {
+  const std::vector<double> t_n{1.0, 0.5, 0.05};
+  const auto pts = rov::sim::nyquist_curves(rov::sim::NyquistSettings{}, t_n);
+  const std::string csv = o.out_dir + "/nyquist.csv";
+  {
+    rov::sim::AtomicFile f(csv);
+    if (!f.ok()) {
+      std::fprintf(stderr, "rov_sim: %s\n", f.error().c_str());
+      return 1;
+    }
+    std::fprintf(f.get(), "t_n,omega,re,im\n");
+    for (const auto& p : pts) {
+      std::fprintf(f.get(), "%.3g,%.9g,%.9g,%.9g\n", p.t_n_s, p.omega_rad_s, p.h.real(), p.h.imag());
+    }
+    if (auto err = f.commit(); !err.empty()) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  std::printf("wrote %s (%zu points, T_n = 1, 0.5, 0.05 s; T_m = T_a = 1 s)\n", csv.c_str(), pts.size());
+  if (o.plot) {
+    if (auto err = run_plot("plot_nyquist.py", {csv, o.out_dir + "/nyquist.png"}); !err.empty()) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  Options o;
+  if (auto err = parse(argc, argv, o)) {
+    std::fprintf(stderr, "rov_sim: %s (rov_sim --help for usage)\n", err->message.c_str());
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "rov_sim: cannot create %s: %s\n", o.out_dir.c_str(), ec.message().c_str());
+    return 1;
+  }
+  return o.command == "paper" ? run_paper(o) : run_nyquist(o);
+}
