@@ -11,7 +11,7 @@
 namespace rov::sim {
 
 struct ThrusterParams {
-  double time_constant_s = 0.0;                               ///< T_a; 0 = no dynamics
+  double time_constant_s = 0.0;                                ///< T_a; 0 = no dynamics
   double max_force = std::numeric_limits<double>::infinity();  ///< tau_max [N or N m]
 };
 

@@ -9,14 +9,14 @@
 namespace rov::sim {
 
 struct YawPlantParams {
-  double inertia_kg_m2 = 400.0;     ///< m, moment of inertia incl. added inertia
-  double damping_kg_m2_s = 100.0;   ///< d, linear yaw damping
+  double inertia_kg_m2 = 400.0;    ///< m, moment of inertia incl. added inertia
+  double damping_kg_m2_s = 100.0;  ///< d, linear yaw damping
   ThrusterParams thruster{};
 };
 
 struct YawState {
-  double psi_rad = 0.0;      ///< heading, continuous (not wrapped)
-  double r_rad_s = 0.0;      ///< yaw rate
+  double psi_rad = 0.0;  ///< heading, continuous (not wrapped)
+  double r_rad_s = 0.0;  ///< yaw rate
 };
 
 class YawPlant {

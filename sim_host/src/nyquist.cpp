@@ -22,8 +22,8 @@ std::vector<NyquistPoint> nyquist_curves(const NyquistSettings& s, const std::ve
       const double f = static_cast<double>(i) / static_cast<double>(s.points - 1);
       const double w = s.omega_min * std::pow(w_max / s.omega_min, f);
       const std::complex<double> jw(0.0, w);
-      const std::complex<double> d =
-          s.t_a * s.m * jw * jw * jw + (s.m + s.t_a * s.d) * jw * jw + 2.0 * s.m * s.lambda * jw + s.m * s.lambda * s.lambda;
+      const std::complex<double> d = s.t_a * s.m * jw * jw * jw + (s.m + s.t_a * s.d) * jw * jw +
+                                     2.0 * s.m * s.lambda * jw + s.m * s.lambda * s.lambda;
       const std::complex<double> h = (jw + s.lambda) * rmd_discrete_response(s.t_m, t_n, s.h, w) / d;
       out.push_back({t_n, w, s.m * h});
     }

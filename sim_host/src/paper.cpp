@@ -84,7 +84,7 @@ CaseResult run_paper_case(const PaperCase& c, const PaperSettings& s) {
     const auto theta = ctrl.theta_hat();
     cycle.run_once(ref, s.dt_s);
     const double tau_c = actuator.commanded();
-    CaseRow row{t, ref.r(0), ctrl.x_d()(0), plant.state().psi_rad, tau_c, plant.actual_torque(),
+    CaseRow row{t,        ref.r(0), ctrl.x_d()(0), plant.state().psi_rad, tau_c, plant.actual_torque(),
                 theta(0), theta(1), ctrl.f_a()(0)};
     res.rows.push_back(row);
     const double e = row.psi - row.psi_d;
@@ -109,8 +109,8 @@ std::string write_case_csv(const std::string& path, const std::vector<CaseRow>& 
   if (!f.ok()) return f.error();
   std::fprintf(f.get(), "%s\n", kCaseCsvHeader);
   for (const auto& r : rows) {
-    std::fprintf(f.get(), "%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t, r.r, r.psi_d, r.psi, r.tau_c,
-                 r.tau, r.m_hat, r.d_hat, r.f_a);
+    std::fprintf(f.get(), "%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t, r.r, r.psi_d, r.psi, r.tau_c, r.tau,
+                 r.m_hat, r.d_hat, r.f_a);
   }
   return f.commit();
 }

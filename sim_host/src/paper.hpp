@@ -9,11 +9,11 @@
 namespace rov::sim {
 
 struct PaperCase {
-  int number;              ///< 1..6 (I..VI)
+  int number;  ///< 1..6 (I..VI)
   const char* roman;
   const char* title;
-  double t_a_s;            ///< thruster time constant T_a [s]; 0 = no dynamics
-  double tau_max_n_m;      ///< thruster limit [N m]; infinity = none
+  double t_a_s;        ///< thruster time constant T_a [s]; 0 = no dynamics
+  double tau_max_n_m;  ///< thruster limit [N m]; infinity = none
   bool rmd;
   bool rma;
 };
@@ -23,17 +23,17 @@ const std::array<PaperCase, 6>& paper_cases();
 
 /// Constants of Section 5.1 and the choices the paper leaves open (see README).
 struct PaperSettings {
-  double m_kg_m2 = 400.0;          ///< plant inertia m
-  double d_kg_m2_s = 100.0;        ///< plant damping d
-  double gamma_inv_m = 1000.0;     ///< Gamma^-1 = diag(1000, 100)
+  double m_kg_m2 = 400.0;       ///< plant inertia m
+  double d_kg_m2_s = 100.0;     ///< plant damping d
+  double gamma_inv_m = 1000.0;  ///< Gamma^-1 = diag(1000, 100)
   double gamma_inv_d = 100.0;
   double omega0_rad_s = 0.25;
   double zeta = 1.0;
-  double lambda_rad_s = 0.25;      ///< illegible in the paper; lambda <= omega_0 keeps (36) SPR
-  double m_hat0 = 200.0;           ///< theta^(0) = (200, 50)
+  double lambda_rad_s = 0.25;  ///< illegible in the paper; lambda <= omega_0 keeps (36) SPR
+  double m_hat0 = 200.0;       ///< theta^(0) = (200, 50)
   double d_hat0 = 50.0;
-  double dt_s = 0.02;              ///< 50 Hz, the MRU's output rate
-  int substeps = 10;               ///< RK4 substeps per control period (2 ms)
+  double dt_s = 0.02;  ///< 50 Hz, the MRU's output rate
+  int substeps = 10;   ///< RK4 substeps per control period (2 ms)
   double duration_s = 600.0;
   double t_m_s = 1.0;              ///< RMD: T_m (= T_a)
   double t_n_s = 0.05;             ///< RMD: T_n
@@ -51,10 +51,10 @@ struct CaseRow {
 struct CaseSummary {
   double m_hat_final = 0.0;
   double d_hat_final = 0.0;
-  double rms_error_rad = 0.0;     ///< RMS of psi - psi_d over the run
-  double saturated_share = 0.0;   ///< share of steps with |tau_c| > tau_max
-  double max_abs_tau_c = 0.0;     ///< [N m]
-  double rms_tau_c = 0.0;         ///< RMS commanded torque [N m] (control action)
+  double rms_error_rad = 0.0;    ///< RMS of psi - psi_d over the run
+  double saturated_share = 0.0;  ///< share of steps with |tau_c| > tau_max
+  double max_abs_tau_c = 0.0;    ///< [N m]
+  double rms_tau_c = 0.0;        ///< RMS commanded torque [N m] (control action)
 };
 
 struct CaseResult {

@@ -1,1 +1,4 @@
-
+# Google Benchmark programs (not tests: run them by hand, see README "Performance").
+find_package(benchmark REQUIRED)
+add_executable(bench_controller bench_controller.cpp)
+target_link_libraries(bench_controller PRIVATE benchmark::benchmark rov_sim_lib rov_warnings)

@@ -1,1 +1,8 @@
+# Closed-loop scenarios on the simulated plant (ctest label sitl).
+rov_add_gtest(test_paper_cases LABEL sitl SOURCES test_paper_cases.cpp LIBS rov_sim_lib)
+target_include_directories(test_paper_cases PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# gtest_main is linked by rov_add_gtest; this binary has its own main() (FPE traps), which
+# takes precedence over the one in the gtest_main archive.
 
+add_test(NAME rov_sim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_rov_sim_cli.sh $<TARGET_FILE:rov_sim> --with-plot)
+set_tests_properties(rov_sim_cli PROPERTIES LABELS sitl TIMEOUT 300)

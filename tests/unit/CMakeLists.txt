@@ -1,1 +1,31 @@
+# Core (controller algorithm), HAL glue and simulator pieces against closed-form answers.
+rov_add_gtest(test_core LABEL unit
+  SOURCES core/test_reference_model.cpp core/test_rmd_filter.cpp core/test_mrac.cpp core/test_angle.cpp
+  LIBS rov_core)
+target_compile_definitions(test_core PRIVATE EIGEN_NO_MALLOC)
 
+# The zero-allocation test counts every allocation of its own process.
+rov_add_gtest(test_no_alloc LABEL unit
+  SOURCES core/test_no_alloc.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+  LIBS rov_core)
+target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+rov_add_gtest(test_hal_cycle LABEL unit SOURCES hal/test_control_cycle.cpp LIBS rov_hal)
+rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
+
+# The build-time check of core/ must catch what it is for, and pass clean code.
+add_test(NAME core_check_catches_violations
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/core_check/bad
+          -P ${PROJECT_SOURCE_DIR}/core/cmake/check_core.cmake)
+set_tests_properties(core_check_catches_violations PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "forbidden header #include <iostream>.*forbidden header #include <sys/time.h>.*forbidden header #include <thread>.*forbidden 'new'.*forbidden 'malloc'.*forbidden 'throw'")
+add_test(NAME core_check_passes_clean_code
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/core_check/good
+          -P ${PROJECT_SOURCE_DIR}/core/cmake/check_core.cmake)
+set_tests_properties(core_check_passes_clean_code PROPERTIES LABELS unit)
+add_test(NAME core_check_passes_core
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/core -P ${PROJECT_SOURCE_DIR}/core/cmake/check_core.cmake)
+set_tests_properties(core_check_passes_core PROPERTIES LABELS unit)
+
+
+add_subdirectory(mru)

@@ -11,15 +11,15 @@ namespace rov::core {
 
 /// One bit per fault condition a controller step can detect.
 enum class Fault : std::uint16_t {
-  kDtNonPositive = 1U << 0,          ///< dt <= 0
-  kDtNonFinite = 1U << 1,            ///< dt is NaN or infinite
-  kDtTooLarge = 1U << 2,             ///< dt above Config::dt_max_s
-  kMeasurementNonFinite = 1U << 3,   ///< a NaN/inf in the measured state
-  kReferenceNonFinite = 1U << 4,     ///< a NaN/inf in the reference input
-  kKinematicsSingular = 1U << 5,     ///< J(x) not invertible (e.g. pitch near +-90 deg)
-  kCommandNonFinite = 1U << 6,       ///< the computed command was not finite
-  kEstimateNonFinite = 1U << 7,      ///< the parameter update produced NaN/inf (rejected)
-  kNotConfigured = 1U << 8,          ///< step() before a successful configure()
+  kDtNonPositive = 1U << 0,         ///< dt <= 0
+  kDtNonFinite = 1U << 1,           ///< dt is NaN or infinite
+  kDtTooLarge = 1U << 2,            ///< dt above Config::dt_max_s
+  kMeasurementNonFinite = 1U << 3,  ///< a NaN/inf in the measured state
+  kReferenceNonFinite = 1U << 4,    ///< a NaN/inf in the reference input
+  kKinematicsSingular = 1U << 5,    ///< J(x) not invertible (e.g. pitch near +-90 deg)
+  kCommandNonFinite = 1U << 6,      ///< the computed command was not finite
+  kEstimateNonFinite = 1U << 7,     ///< the parameter update produced NaN/inf (rejected)
+  kNotConfigured = 1U << 8,         ///< step() before a successful configure()
 };
 
 /// A small set of Fault bits.
@@ -40,30 +40,40 @@ class FaultSet {
 /// Why a configuration was rejected. kOk means it was accepted.
 enum class ConfigError : std::uint8_t {
   kOk = 0,
-  kNonFinite,             ///< some field is NaN or infinite
-  kOmegaNotPositive,      ///< omega_0 <= 0
-  kZetaNotPositive,       ///< zeta <= 0
-  kLambdaNotPositive,     ///< lambda <= 0 (eq 22 needs lambda > 0)
-  kGammaNotPositive,      ///< a diagonal entry of Gamma^-1 is negative
-  kRmdTimeConstant,       ///< RMD on with T_m < 0 or T_n <= 0
-  kRmaLimitNotPositive,   ///< RMA on with tau_max <= 0
-  kProjectionBounds,      ///< projection on with min > max, or theta0 outside the bounds
-  kDtMaxNotPositive,      ///< dt_max <= 0
+  kNonFinite,            ///< some field is NaN or infinite
+  kOmegaNotPositive,     ///< omega_0 <= 0
+  kZetaNotPositive,      ///< zeta <= 0
+  kLambdaNotPositive,    ///< lambda <= 0 (eq 22 needs lambda > 0)
+  kGammaNotPositive,     ///< a diagonal entry of Gamma^-1 is negative
+  kRmdTimeConstant,      ///< RMD on with T_m < 0 or T_n <= 0
+  kRmaLimitNotPositive,  ///< RMA on with tau_max <= 0
+  kProjectionBounds,     ///< projection on with min > max, or theta0 outside the bounds
+  kDtMaxNotPositive,     ///< dt_max <= 0
 };
 
 /// A short, stable, human-readable name for a ConfigError (no allocation).
 constexpr const char* to_string(ConfigError e) {
   switch (e) {
-    case ConfigError::kOk: return "ok";
-    case ConfigError::kNonFinite: return "a value is not finite";
-    case ConfigError::kOmegaNotPositive: return "omega_0 must be > 0";
-    case ConfigError::kZetaNotPositive: return "zeta must be > 0";
-    case ConfigError::kLambdaNotPositive: return "lambda must be > 0";
-    case ConfigError::kGammaNotPositive: return "Gamma^-1 entries must be >= 0";
-    case ConfigError::kRmdTimeConstant: return "RMD needs T_m >= 0 and T_n > 0";
-    case ConfigError::kRmaLimitNotPositive: return "RMA needs tau_max > 0";
-    case ConfigError::kProjectionBounds: return "projection bounds empty or theta0 outside them";
-    case ConfigError::kDtMaxNotPositive: return "dt_max must be > 0";
+    case ConfigError::kOk:
+      return "ok";
+    case ConfigError::kNonFinite:
+      return "a value is not finite";
+    case ConfigError::kOmegaNotPositive:
+      return "omega_0 must be > 0";
+    case ConfigError::kZetaNotPositive:
+      return "zeta must be > 0";
+    case ConfigError::kLambdaNotPositive:
+      return "lambda must be > 0";
+    case ConfigError::kGammaNotPositive:
+      return "Gamma^-1 entries must be >= 0";
+    case ConfigError::kRmdTimeConstant:
+      return "RMD needs T_m >= 0 and T_n > 0";
+    case ConfigError::kRmaLimitNotPositive:
+      return "RMA needs tau_max > 0";
+    case ConfigError::kProjectionBounds:
+      return "projection bounds empty or theta0 outside them";
+    case ConfigError::kDtMaxNotPositive:
+      return "dt_max must be > 0";
   }
   return "unknown";
 }

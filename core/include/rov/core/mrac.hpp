@@ -56,19 +56,19 @@ class MracController {
     ParamVec theta0 = ParamVec::Ones();         ///< initial estimate theta^(0)
     bool normalize = true;                      ///< Section 5 normalization of the regressor
 
-    bool rmd_enabled = false;                   ///< use s' (45) in the update law (44)
-    Vec rmd_t_m_s = Vec::Constant(S(1));        ///< T_m, estimate of the thruster time constant [s]
-    Vec rmd_t_n_s = Vec::Constant(S(0.05));     ///< T_n of A(s) = T_n s + 1, eq (38) [s]
+    bool rmd_enabled = false;                ///< use s' (45) in the update law (44)
+    Vec rmd_t_m_s = Vec::Constant(S(1));     ///< T_m, estimate of the thruster time constant [s]
+    Vec rmd_t_n_s = Vec::Constant(S(0.05));  ///< T_n of A(s) = T_n s + 1, eq (38) [s]
 
-    bool rma_enabled = false;                   ///< reference model adjustment, eq (33)
-    Vec rma_tau_max = Vec::Constant(S(1));      ///< per-DOF limit [N or N m]
+    bool rma_enabled = false;               ///< reference model adjustment, eq (33)
+    Vec rma_tau_max = Vec::Constant(S(1));  ///< per-DOF limit [N or N m]
 
-    bool projection_enabled = false;            ///< clamp theta^ to the bounds after each update
+    bool projection_enabled = false;  ///< clamp theta^ to the bounds after each update
     ParamVec theta_min = ParamVec::Zero();
     ParamVec theta_max = ParamVec::Constant(S(1e6));
 
-    S dt_nominal_s = S(0.02);                   ///< loop period the RMD lags are built for [s]
-    S dt_max_s = S(0.1);                        ///< a larger dt is refused (fault, zero command) [s]
+    S dt_nominal_s = S(0.02);  ///< loop period the RMD lags are built for [s]
+    S dt_max_s = S(0.1);       ///< a larger dt is refused (fault, zero command) [s]
   };
 
   struct Measurement {
@@ -162,7 +162,7 @@ class MracController {
       x_d(i) = ref_state_[i].x_d;
       xdot_d(i) = ref_state_[i].xdot_d;
     }
-    const Vec e = m.x - x_d;        // x~
+    const Vec e = m.x - x_d;         // x~
     const Vec edot = xdot - xdot_d;  // x~'
     const Vec& lambda = cfg_.lambda_rad_s;
     // eq (22) without the feed-forward: -2 lambda x~' - lambda^2 x~
@@ -252,10 +252,10 @@ class MracController {
   [[nodiscard]] const Model& model() const { return model_; }
 
   static ConfigError validate(const Config& c) {
-    if (!c.omega0_rad_s.allFinite() || !c.zeta.allFinite() || !c.lambda_rad_s.allFinite() ||
-        !c.gamma_inv.allFinite() || !c.theta0.allFinite() || !c.rmd_t_m_s.allFinite() ||
-        !c.rmd_t_n_s.allFinite() || !c.rma_tau_max.allFinite() || !c.theta_min.allFinite() ||
-        !c.theta_max.allFinite() || !std::isfinite(c.dt_max_s) || !std::isfinite(c.dt_nominal_s)) {
+    if (!c.omega0_rad_s.allFinite() || !c.zeta.allFinite() || !c.lambda_rad_s.allFinite() || !c.gamma_inv.allFinite() ||
+        !c.theta0.allFinite() || !c.rmd_t_m_s.allFinite() || !c.rmd_t_n_s.allFinite() || !c.rma_tau_max.allFinite() ||
+        !c.theta_min.allFinite() || !c.theta_max.allFinite() || !std::isfinite(c.dt_max_s) ||
+        !std::isfinite(c.dt_nominal_s)) {
       return ConfigError::kNonFinite;
     }
     if ((c.omega0_rad_s.array() <= S(0)).any()) return ConfigError::kOmegaNotPositive;
@@ -279,7 +279,8 @@ class MracController {
   /// Steps 2, 4 and 5 for the current f_a_: reference acceleration, a_x (22), a_q (19),
   /// the regressor and tau = Phi theta^ (16). Fills phi.
   template <class Kin>
-  Vec command_for(const Measurement& m, const Kin& kin, const Reference& ref, const Vec& feedback, Regressor& phi) const {
+  Vec command_for(const Measurement& m, const Kin& kin, const Reference& ref, const Vec& feedback,
+                  Regressor& phi) const {
     Vec a_x;
     for (int i = 0; i < N; ++i) {
       a_x(i) = ref_[i].acceleration(ref_state_[i], ref.r(i), f_a_(i)) + feedback(i);  // eq (22)

@@ -22,8 +22,8 @@ namespace rov::core {
 
 template <typename S>
 struct ReferenceModelState {
-  S x_d{0};      ///< desired position/angle [m or rad]
-  S xdot_d{0};   ///< desired rate [m/s or rad/s]
+  S x_d{0};     ///< desired position/angle [m or rad]
+  S xdot_d{0};  ///< desired rate [m/s or rad/s]
 };
 
 template <typename S>
@@ -42,8 +42,8 @@ class ReferenceModel2 {
 
   /// Advances the state by h seconds with r and f_a held (exact, see the header comment).
   void propagate(ReferenceModelState<S>& st, S r, S f_a, S h) const {
-    const S k = f_a * omega0_ * omega0_;         // -A(1,0)
-    const S c2 = S(2) * f_a * zeta_ * omega0_;   // -A(1,1)
+    const S k = f_a * omega0_ * omega0_;        // -A(1,0)
+    const S c2 = S(2) * f_a * zeta_ * omega0_;  // -A(1,1)
     const S mu = -c2 / S(2);
     const S delta2 = mu * mu - k;
     const S z = delta2 * h * h;

@@ -25,9 +25,9 @@ struct CycleReport {
 
 struct CycleCounters {
   std::uint64_t cycles = 0;
-  std::uint64_t stale_cycles = 0;        ///< cycles sent as zero because motion data was stale
-  std::uint64_t refused_steps = 0;       ///< cycles the controller refused
-  std::uint64_t output_errors = 0;       ///< writes that did not return kOk
+  std::uint64_t stale_cycles = 0;   ///< cycles sent as zero because motion data was stale
+  std::uint64_t refused_steps = 0;  ///< cycles the controller refused
+  std::uint64_t output_errors = 0;  ///< writes that did not return kOk
 };
 
 /// Io maps between the HAL and the controller:

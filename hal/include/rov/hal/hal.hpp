@@ -16,17 +16,17 @@ namespace rov::hal {
 /// Outcome of a HAL call. Errors are values; nothing here throws.
 enum class Status : std::uint8_t {
   kOk = 0,
-  kNoData,        ///< nothing new since the last read (not an error by itself)
-  kInvalid,       ///< a sample arrived but its status/quality flags say it must not be used
-  kBusy,          ///< the device queue is full; the setpoint was dropped, not queued
-  kIoError,       ///< the device reported an error
-  kNotOpen,       ///< the device is closed or being reopened
-  kBadArgument,   ///< the caller passed something out of range (e.g. too many thrusters)
+  kNoData,       ///< nothing new since the last read (not an error by itself)
+  kInvalid,      ///< a sample arrived but its status/quality flags say it must not be used
+  kBusy,         ///< the device queue is full; the setpoint was dropped, not queued
+  kIoError,      ///< the device reported an error
+  kNotOpen,      ///< the device is closed or being reopened
+  kBadArgument,  ///< the caller passed something out of range (e.g. too many thrusters)
 };
 
 /// One motion sample: pose in the earth frame and velocity in the body frame.
 struct MotionSample {
-  std::int64_t stamp_ns = 0;            ///< when the sample was taken or received [ns]
+  std::int64_t stamp_ns = 0;  ///< when the sample was taken or received [ns]
   /// eta = (x, y, z, phi, theta, psi): NED position [m] and zyx Euler angles [rad].
   /// psi is reported wrapped to [-pi, pi), like a real heading sensor.
   std::array<double, 6> eta{};

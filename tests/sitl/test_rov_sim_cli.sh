@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# rov_sim as a user runs it: outputs, schema, summary; bad input gives one line, exit 2,
+# and no files. usage: test_rov_sim_cli.sh ROV_SIM [--with-plot]
+set -u
+sim=$1
+with_plot=${2:-}
+fail=0
+check() { if ! eval "$1"; then echo "FAIL: $2"; fail=1; fi; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# Bad input: exit 2, exactly one line on stderr, nothing created.
+for args in "paper --out $tmp/x --case 7" "paper --out $tmp/x --case 0" "paper --out $tmp/x --case 2.5" \
+            "paper --out $tmp/x --bogus" "bogus --out $tmp/x" "paper" "paper --out" \
+            "paper --out $tmp/x --period -1" "paper --out $tmp/x --amplitude nan" "nyquist --out $tmp/x --case 1" ""; do
+  # shellcheck disable=SC2086
+  "$sim" $args >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  check "[ $rc -eq 2 ]" "'$args' exit $rc, expected 2"
+  check "[ \$(wc -l <'$tmp/err') -eq 1 ]" "'$args' stderr is not one line: $(cat "$tmp/err")"
+  check "[ ! -e '$tmp/x' ]" "'$args' left files behind"
+done
+
+# One case, no plot: CSV with the exact header and 30000 rows of 9 numbers.
+"$sim" paper --out "$tmp/run" --case 5 --no-plot >"$tmp/summary" 2>"$tmp/err"
+check "[ $? -eq 0 ]" "paper --case 5 failed: $(cat "$tmp/err")"
+check "[ \"\$(head -1 '$tmp/run/case5.csv')\" = 't,r,psi_d,psi,tau_c,tau,m_hat,d_hat,f_a' ]" "case5.csv header"
+check "[ \$(wc -l <'$tmp/run/case5.csv') -eq 30001 ]" "case5.csv row count"
+check "awk -F, 'NR>1 && NF!=9 {exit 1}' '$tmp/run/case5.csv'" "case5.csv field count"
+check "[ ! -e '$tmp/run/case1.csv' ]" "--case 5 wrote other cases"
+check "[ ! -e '$tmp/run/case5.png' ]" "--no-plot still plotted"
+check "grep -q '^V ' '$tmp/summary'" "summary table has no row for case V"
+check "! ls '$tmp/run' | grep -q tmp" "temporary files left in the output directory"
+
+"$sim" nyquist --out "$tmp/nq" --no-plot >/dev/null 2>"$tmp/err"
+check "[ $? -eq 0 ]" "nyquist failed: $(cat "$tmp/err")"
+check "[ \"\$(head -1 '$tmp/nq/nyquist.csv')\" = 't_n,omega,re,im' ]" "nyquist.csv header"
+check "[ \$(cut -d, -f1 '$tmp/nq/nyquist.csv' | sort -u | wc -l) -eq 4 ]" "nyquist.csv should hold 3 curves"
+
+if [ "$with_plot" = "--with-plot" ]; then
+  "$sim" paper --out "$tmp/plot" --case 1 --duration 60 >/dev/null 2>"$tmp/err"
+  check "[ $? -eq 0 ]" "plotting failed: $(cat "$tmp/err")"
+  check "[ -s '$tmp/plot/case1.png' ] && head -c 8 '$tmp/plot/case1.png' | od -An -c | grep -q 'P   N   G'" "case1.png is not a PNG"
+  "$sim" nyquist --out "$tmp/nqp" >/dev/null 2>"$tmp/err"
+  check "[ -s '$tmp/nqp/nyquist.png' ]" "nyquist.png missing"
+  # A failing plotter is reported, exit 1, and leaves no PNG.
+  ROV_SIM_PYTHON=/bin/false "$sim" paper --out "$tmp/badplot" --case 1 --duration 2 >/dev/null 2>"$tmp/err"
+  rc=$?
+  check "[ $rc -eq 1 ]" "a failing plotter should exit 1, got $rc"
+  check "[ ! -e '$tmp/badplot/case1.png' ]" "a failing plotter left a PNG"
+fi
+
+if [ $fail -ne 0 ]; then exit 1; fi
+echo "rov_sim CLI: all checks passed"

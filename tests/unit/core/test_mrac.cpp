@@ -1,0 +1,376 @@
+// The controller step: regressor (48), RMA (33), update law (49) with normalization,
+// projection, dt and input guards, configuration checks.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "rov/core/decoupled_model.hpp"
+#include "rov/core/mrac.hpp"
+#include "rov/core/rma.hpp"
+
+namespace {
+
+using Yaw = rov::core::MracController<rov::core::DecoupledModel<double, 1>>;
+using Six = rov::core::MracController<rov::core::DecoupledModel<double, 6>>;
+using rov::core::ConfigError;
+using rov::core::Fault;
+
+Yaw::Config paper_config() {
+  Yaw::Config c;
+  c.omega0_rad_s << 0.25;
+  c.zeta << 1.0;
+  c.lambda_rad_s << 0.25;
+  c.gamma_inv << 1000.0, 100.0;
+  c.theta0 << 200.0, 50.0;
+  return c;
+}
+
+Yaw::Measurement meas(double psi, double r) {
+  Yaw::Measurement m;
+  m.x << psi;
+  m.qdot << r;
+  return m;
+}
+
+Yaw::Reference ref(double r) {
+  Yaw::Reference x;
+  x.r << r;
+  return x;
+}
+
+TEST(Rma, Equation33) {
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, 100.0), 1.0);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, 150.0), 1.0);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, 300.0), 0.5);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, -600.0), 0.25);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, std::numeric_limits<double>::infinity()), 1.0);
+  EXPECT_DOUBLE_EQ(rov::core::rma_factor(150.0, std::numeric_limits<double>::quiet_NaN()), 1.0);
+}
+
+TEST(Regressor, YawIsEquation48) {
+  using M = rov::core::DecoupledModel<double, 1>;
+  M::Regressor phi;
+  M::Vec x, qd, a;
+  x << 0.3;
+  qd << -0.7;
+  a << 0.11;
+  M::regressor(x, qd, a, phi);
+  EXPECT_DOUBLE_EQ(phi(0, 0), 0.11);
+  EXPECT_DOUBLE_EQ(phi(0, 1), -0.7);
+}
+
+TEST(Regressor, PhiThetaEqualsModelForceForRandomStates) {
+  using M = rov::core::DecoupledModel<double, 6>;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-5.0, 5.0), pos(0.1, 500.0);
+  for (int trial = 0; trial < 1000; ++trial) {
+    M::Vec x, qd, a;
+    M::ParamVec theta;
+    for (int i = 0; i < 6; ++i) {
+      x(i) = u(rng);
+      qd(i) = u(rng);
+      a(i) = u(rng);
+    }
+    for (int i = 0; i < 12; ++i) theta(i) = pos(rng);
+    M::Regressor phi;
+    M::regressor(x, qd, a, phi);
+    const M::Vec direct = M::force(theta, qd, a);
+    const M::Vec via_phi = phi * theta;
+    for (int i = 0; i < 6; ++i) {
+      // m_i a_i + d_i q'_i computed independently of the regressor layout
+      EXPECT_NEAR(via_phi(i), theta(2 * i) * a(i) + theta(2 * i + 1) * qd(i), 1e-9 * (1.0 + std::fabs(direct(i))));
+      EXPECT_NEAR(via_phi(i), direct(i), 1e-9 * (1.0 + std::fabs(direct(i))));
+    }
+  }
+}
+
+// One step from rest, worked by hand with eqs (22), (23), (34), (48), (49).
+TEST(Mrac, FirstStepMatchesHandCalculation) {
+  Yaw c;
+  ASSERT_EQ(c.configure(paper_config()), ConfigError::kOk);
+  // Reference model starts at the measurement: x_d = 0.1, x_d' = 0.02.
+  const auto cmd = c.step(meas(0.1, 0.02), ref(1.0), 0.02);
+  ASSERT_TRUE(cmd.valid);
+  const double w = 0.25, lam = 0.25;
+  const double xdd_d = w * w * (1.0 - 0.1) - 2.0 * w * 0.02;  // (34)
+  const double a = xdd_d;                                     // (22): errors are zero
+  const double tau = 200.0 * a + 50.0 * 0.02;                 // (48)
+  EXPECT_NEAR(cmd.tau(0), tau, 1e-12);
+  EXPECT_NEAR(c.s()(0), 0.0, 1e-15);            // (23)
+  EXPECT_NEAR(c.theta_hat()(0), 200.0, 1e-12);  // s = 0: no adaptation
+  (void)lam;
+}
+
+TEST(Mrac, UpdateLawIsNormalizedEquation49) {
+  Yaw c;
+  ASSERT_EQ(c.configure(paper_config()), ConfigError::kOk);
+  c.step(meas(0.0, 0.0), ref(0.0), 0.02);  // starts the reference model at rest at 0
+  // Now psi = 0.2, psi' = 0.1 while the model is at x_d = 0, x_d' = 0 and r = 0.
+  const auto cmd = c.step(meas(0.2, 0.1), ref(0.0), 0.02);
+  ASSERT_TRUE(cmd.valid);
+  const double lam = 0.25;
+  const double e = 0.2, ed = 0.1;
+  const double a = 0.0 - 2.0 * lam * ed - lam * lam * e;  // (22)
+  const double s = ed + lam * e;                          // (23)
+  const double tau = 200.0 * a + 50.0 * 0.1;
+  EXPECT_NEAR(cmd.tau(0), tau, 1e-12);
+  EXPECT_NEAR(c.s()(0), s, 1e-15);
+  const double norm = 1.0 + a * a + 0.1 * 0.1;
+  EXPECT_NEAR(c.theta_hat()(0), 200.0 - 0.02 * 1000.0 * a * s / norm, 1e-12);
+  EXPECT_NEAR(c.theta_hat()(1), 50.0 - 0.02 * 100.0 * 0.1 * s / norm, 1e-12);
+}
+
+TEST(Mrac, RmaScalesReferenceAccelerationInTheSameStep) {
+  auto cfg = paper_config();
+  cfg.rma_enabled = true;
+  cfg.rma_tau_max << 10.0;
+  Yaw c;
+  ASSERT_EQ(c.configure(cfg), ConfigError::kOk);
+  const auto cmd = c.step(meas(0.0, 0.0), ref(4.0), 0.02);
+  ASSERT_TRUE(cmd.valid);
+  const double first = 200.0 * 0.0625 * 4.0;  // m^ w^2 r = 50 > 10
+  EXPECT_NEAR(c.tau_unadjusted()(0), first, 1e-12);
+  const double f = 10.0 / first;  // eq (33)
+  EXPECT_NEAR(c.f_a()(0), f, 1e-12);
+  EXPECT_NEAR(cmd.tau(0), 200.0 * f * 0.0625 * 4.0, 1e-12);  // recomputed: exactly the limit here
+  // The reference model moved with the scaled acceleration.
+  const auto next = c.next_reference_state(0);
+  EXPECT_NEAR(next.xdot_d, f * 0.25 * 4.0 * 0.02 * 0.25, 1e-5);
+}
+
+TEST(Mrac, RmaIdleBelowLimitAndOffByConfiguration) {
+  auto cfg = paper_config();
+  cfg.rma_enabled = true;
+  cfg.rma_tau_max << 1000.0;
+  Yaw on;
+  ASSERT_EQ(on.configure(cfg), ConfigError::kOk);
+  EXPECT_NEAR(on.step(meas(0.0, 0.0), ref(4.0), 0.02).tau(0), 50.0, 1e-12);
+  EXPECT_DOUBLE_EQ(on.f_a()(0), 1.0);
+  cfg.rma_enabled = false;
+  cfg.rma_tau_max << 10.0;
+  Yaw off;
+  ASSERT_EQ(off.configure(cfg), ConfigError::kOk);
+  EXPECT_NEAR(off.step(meas(0.0, 0.0), ref(4.0), 0.02).tau(0), 50.0, 1e-12);
+  EXPECT_DOUBLE_EQ(off.f_a()(0), 1.0);
+}
+
+TEST(Mrac, RmdReplacesSInTheUpdateLaw) {
+  auto cfg = paper_config();
+  cfg.rmd_enabled = true;
+  cfg.rmd_t_m_s << 1.0;
+  cfg.rmd_t_n_s << 0.05;
+  Yaw rmd;
+  ASSERT_EQ(rmd.configure(cfg), ConfigError::kOk);
+  Yaw plain;
+  ASSERT_EQ(plain.configure(paper_config()), ConfigError::kOk);
+  rmd.step(meas(0.0, 0.0), ref(1.0), 0.02);
+  plain.step(meas(0.0, 0.0), ref(1.0), 0.02);
+  // Same measurement history; with RMD the adaptation error differs from s after the start.
+  rmd.step(meas(0.001, 0.05), ref(1.0), 0.02);
+  plain.step(meas(0.001, 0.05), ref(1.0), 0.02);
+  EXPECT_NEAR(rmd.s()(0), plain.s()(0), 1e-15);
+  EXPECT_NE(rmd.s_adapt()(0), rmd.s()(0));
+  EXPECT_DOUBLE_EQ(plain.s_adapt()(0), plain.s()(0));
+  EXPECT_NE(rmd.theta_hat()(0), plain.theta_hat()(0));
+}
+
+TEST(Mrac, ProjectionKeepsEstimatesInBounds) {
+  auto cfg = paper_config();
+  cfg.projection_enabled = true;
+  cfg.theta_min << 150.0, 40.0;
+  cfg.theta_max << 250.0, 60.0;
+  cfg.gamma_inv << 1e7, 1e7;  // adapt violently
+  Yaw c;
+  ASSERT_EQ(c.configure(cfg), ConfigError::kOk);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  bool hit_min = false, hit_max = false;
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_TRUE(c.step(meas(u(rng), u(rng)), ref(u(rng)), 0.02).valid);
+    const auto th = c.theta_hat();
+    ASSERT_GE(th(0), 150.0);
+    ASSERT_LE(th(0), 250.0);
+    ASSERT_GE(th(1), 40.0);
+    ASSERT_LE(th(1), 60.0);
+    hit_min = hit_min || th(0) == 150.0;
+    hit_max = hit_max || th(0) == 250.0;
+  }
+  EXPECT_TRUE(hit_min && hit_max) << "the bounds were never active: the test proves nothing";
+}
+
+class DtGuard : public ::testing::TestWithParam<double> {};
+
+TEST_P(DtGuard, BadDtGivesZeroCommandFaultAndNoStateChange) {
+  Yaw c, twin;
+  ASSERT_EQ(c.configure(paper_config()), ConfigError::kOk);
+  ASSERT_EQ(twin.configure(paper_config()), ConfigError::kOk);
+  c.step(meas(0.0, 0.0), ref(1.0), 0.02);
+  twin.step(meas(0.0, 0.0), ref(1.0), 0.02);
+  const auto theta_before = c.theta_hat();
+  const auto bad = c.step(meas(0.05, 0.01), ref(1.0), GetParam());
+  EXPECT_FALSE(bad.valid);
+  EXPECT_TRUE(bad.faults.any());
+  EXPECT_TRUE(std::isfinite(bad.tau(0)));
+  EXPECT_EQ(bad.tau(0), 0.0);
+  EXPECT_EQ(c.theta_hat(), theta_before);
+  EXPECT_TRUE(c.latched_faults().any());
+  // The refused step left no trace: the next good step equals the twin's.
+  const auto a = c.step(meas(0.05, 0.01), ref(1.0), 0.02);
+  const auto b = twin.step(meas(0.05, 0.01), ref(1.0), 0.02);
+  EXPECT_TRUE(a.valid);
+  EXPECT_FALSE(a.faults.any());
+  EXPECT_EQ(a.tau(0), b.tau(0));
+  EXPECT_TRUE(c.latched_faults().any()) << "faults latch until cleared";
+  c.clear_faults();
+  EXPECT_FALSE(c.latched_faults().any());
+}
+
+INSTANTIATE_TEST_SUITE_P(Values, DtGuard,
+                         ::testing::Values(0.0, -0.02, 0.1000001, 0.5, std::numeric_limits<double>::quiet_NaN(),
+                                           std::numeric_limits<double>::infinity(),
+                                           -std::numeric_limits<double>::infinity()));
+
+TEST(Mrac, DtFaultBitsNameTheCause) {
+  Yaw c;
+  ASSERT_EQ(c.configure(paper_config()), ConfigError::kOk);
+  EXPECT_TRUE(c.step(meas(0, 0), ref(0), 0.0).faults.has(Fault::kDtNonPositive));
+  EXPECT_TRUE(c.step(meas(0, 0), ref(0), std::nan("")).faults.has(Fault::kDtNonFinite));
+  EXPECT_TRUE(c.step(meas(0, 0), ref(0), 0.2).faults.has(Fault::kDtTooLarge));
+  EXPECT_TRUE(c.step(meas(0, 0), ref(0), 0.1).valid) << "0.1 s itself is allowed";
+}
+
+TEST(Mrac, NonFiniteInputsAreRefused) {
+  Yaw c;
+  ASSERT_EQ(c.configure(paper_config()), ConfigError::kOk);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto r1 = c.step(meas(nan, 0.0), ref(0.0), 0.02);
+  EXPECT_FALSE(r1.valid);
+  EXPECT_TRUE(r1.faults.has(Fault::kMeasurementNonFinite));
+  auto r2 = c.step(meas(0.0, inf), ref(0.0), 0.02);
+  EXPECT_TRUE(r2.faults.has(Fault::kMeasurementNonFinite));
+  auto r3 = c.step(meas(0.0, 0.0), ref(nan), 0.02);
+  EXPECT_TRUE(r3.faults.has(Fault::kReferenceNonFinite));
+  EXPECT_EQ(r3.tau(0), 0.0);
+}
+
+TEST(Mrac, OverflowingCommandIsRefused) {
+  auto cfg = paper_config();
+  cfg.theta0 << 1e300, 1e300;
+  Yaw c;
+  ASSERT_EQ(c.configure(cfg), ConfigError::kOk);
+  const auto cmd = c.step(meas(0.0, 1e10), ref(1e10), 0.02);
+  EXPECT_FALSE(cmd.valid);
+  EXPECT_TRUE(cmd.faults.has(Fault::kCommandNonFinite));
+  EXPECT_EQ(cmd.tau(0), 0.0);
+}
+
+TEST(Mrac, StepBeforeConfigureIsRefused) {
+  Yaw c;
+  const auto cmd = c.step(meas(0.0, 0.0), ref(0.0), 0.02);
+  EXPECT_FALSE(cmd.valid);
+  EXPECT_TRUE(cmd.faults.has(Fault::kNotConfigured));
+}
+
+TEST(Mrac, ConfigurationIsValidated) {
+  auto bad = [](auto mutate) {
+    auto c = paper_config();
+    mutate(c);
+    return Yaw::validate(c);
+  };
+  EXPECT_EQ(bad([](Yaw::Config&) {}), ConfigError::kOk);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.omega0_rad_s << 0.0; }), ConfigError::kOmegaNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.zeta << -1.0; }), ConfigError::kZetaNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.lambda_rad_s << 0.0; }), ConfigError::kLambdaNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.gamma_inv << -1.0, 1.0; }), ConfigError::kGammaNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.theta0 << std::nan(""), 1.0; }), ConfigError::kNonFinite);
+  EXPECT_EQ(bad([](Yaw::Config& c) {
+              c.rmd_enabled = true;
+              c.rmd_t_n_s << 0.0;
+            }),
+            ConfigError::kRmdTimeConstant);
+  EXPECT_EQ(bad([](Yaw::Config& c) {
+              c.rmd_enabled = false;
+              c.rmd_t_n_s << 0.0;
+            }),
+            ConfigError::kOk);
+  EXPECT_EQ(bad([](Yaw::Config& c) {
+              c.rma_enabled = true;
+              c.rma_tau_max << 0.0;
+            }),
+            ConfigError::kRmaLimitNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) { c.dt_max_s = 0.0; }), ConfigError::kDtMaxNotPositive);
+  EXPECT_EQ(bad([](Yaw::Config& c) {
+              c.projection_enabled = true;
+              c.theta_min << 300.0, 0.0;
+              c.theta_max << 400.0, 100.0;
+            }),
+            ConfigError::kProjectionBounds);  // theta0 = 200 is outside
+  Yaw c;
+  auto cfg = paper_config();
+  cfg.zeta << 0.0;
+  EXPECT_EQ(c.configure(cfg), ConfigError::kZetaNotPositive);
+  EXPECT_FALSE(c.step(meas(0, 0), ref(0), 0.02).valid) << "a rejected configuration is not taken";
+  EXPECT_STRNE(rov::core::to_string(ConfigError::kZetaNotPositive), "unknown");
+}
+
+// Without the normalization the decoupled 6-DOF controller is exactly six yaw controllers
+// (same template, N = 6); with it, |Phi|_F couples the update rates, so only the
+// commands before any adaptation agree.
+void compare_six_with_one(bool normalize, int steps, bool expect_all_equal) {
+  Six::Config c6;
+  c6.gamma_inv.setConstant(100.0);
+  c6.theta0.setConstant(50.0);
+  c6.rma_enabled = true;
+  c6.rma_tau_max.setConstant(5.0);
+  c6.rmd_enabled = true;
+  c6.normalize = normalize;
+  Six six;
+  ASSERT_EQ(six.configure(c6), ConfigError::kOk);
+  Yaw one[6];
+  for (auto& y : one) {
+    Yaw::Config c1;
+    c1.gamma_inv.setConstant(100.0);
+    c1.theta0.setConstant(50.0);
+    c1.rma_enabled = true;
+    c1.rma_tau_max.setConstant(5.0);
+    c1.rmd_enabled = true;
+    c1.normalize = normalize;
+    ASSERT_EQ(y.configure(c1), ConfigError::kOk);
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double max_diff_after_first = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    Six::Measurement m;
+    Six::Reference r;
+    for (int i = 0; i < 6; ++i) {
+      m.x(i) = u(rng);
+      m.qdot(i) = u(rng);
+      r.r(i) = u(rng);
+    }
+    const auto cmd = six.step(m, r, 0.02);
+    ASSERT_TRUE(cmd.valid);
+    for (int i = 0; i < 6; ++i) {
+      const auto ci = one[i].step(meas(m.x(i), m.qdot(i)), ref(r.r(i)), 0.02);
+      const double diff = std::fabs(cmd.tau(i) - ci.tau(0));
+      if (k == 0 || expect_all_equal) {
+        ASSERT_LE(diff, 1e-9 * (1.0 + std::fabs(ci.tau(0)))) << "step " << k << " dof " << i;
+      } else {
+        max_diff_after_first = std::max(max_diff_after_first, diff);
+      }
+    }
+  }
+  if (!expect_all_equal) {
+    EXPECT_GT(max_diff_after_first, 1e-9) << "normalization should couple the DOFs";
+  }
+}
+
+TEST(Mrac, SixDofWithoutNormalizationIsSixYawControllers) { compare_six_with_one(false, 500, true); }
+TEST(Mrac, SixDofWithNormalizationAgreesBeforeAdaptation) { compare_six_with_one(true, 500, false); }
+
+}  // namespace
