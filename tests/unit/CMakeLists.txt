@@ -1,6 +1,7 @@
 # Core (controller algorithm), HAL glue and simulator pieces against closed-form answers.
 rov_add_gtest(test_core LABEL unit
   SOURCES core/test_reference_model.cpp core/test_rmd_filter.cpp core/test_mrac.cpp core/test_angle.cpp
+          core/test_six_dof.cpp
   LIBS rov_core)
 target_compile_definitions(test_core PRIVATE EIGEN_NO_MALLOC)
 
@@ -27,5 +28,9 @@ add_test(NAME core_check_passes_core
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/core -P ${PROJECT_SOURCE_DIR}/core/cmake/check_core.cmake)
 set_tests_properties(core_check_passes_core PROPERTIES LABELS unit)
 
-
-add_subdirectory(mru)
+# Protocol libraries and their tests (present once their work has landed).
+foreach(dir mru dronecan)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
