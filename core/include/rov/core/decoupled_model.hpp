@@ -34,7 +34,7 @@ class DecoupledModel {
     [[nodiscard]] static const Vec& error_to_vehicle(const Vec& s) { return s; }
   };
 
-  [[nodiscard]] static Kinematics kinematics(const Vec& /*x*/) { return Kinematics{}; }
+  [[nodiscard]] static Kinematics kinematics(const Vec& /*x*/, const Vec& /*qdot*/) { return Kinematics{}; }
 
   /// Phi(x, q', a_q) such that Phi theta = M a_q + n(x, q'), eqs (16), (18), (48).
   static void regressor(const Vec& /*x*/, const Vec& qdot, const Vec& a_q, Regressor& phi) {

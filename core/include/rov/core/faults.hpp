@@ -49,6 +49,7 @@ enum class ConfigError : std::uint8_t {
   kRmaLimitNotPositive,  ///< RMA on with tau_max <= 0
   kProjectionBounds,     ///< projection on with min > max, or theta0 outside the bounds
   kDtMaxNotPositive,     ///< dt_max <= 0
+  kDofMask,              ///< no DOF controlled, or a bit beyond the model's DOFs
 };
 
 /// A short, stable, human-readable name for a ConfigError (no allocation).
@@ -74,6 +75,8 @@ constexpr const char* to_string(ConfigError e) {
       return "projection bounds empty or theta0 outside them";
     case ConfigError::kDtMaxNotPositive:
       return "dt_max must be > 0";
+    case ConfigError::kDofMask:
+      return "controlled DOFs: none set, or one the model does not have";
   }
   return "unknown";
 }

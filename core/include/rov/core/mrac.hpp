@@ -20,7 +20,8 @@
 //   7. tracking measure (23): s = x~' + lambda x~ (= y - y_d with y = x' + lambda x (47));
 //      with RMD the adaptation uses s' of (45) instead;
 //   8. update law (28)/(44)/(49) with the normalization of Section 5,
-//      Phi -> Phi / (1 + |Phi|_F^2)   (for N = 1: phi / (1 + phi phi^T)),
+//      Phi -> Phi / (1 + |Phi_a|_F^2)   (for N = 1: phi / (1 + phi phi^T)), Phi_a the
+//      active part of Phi: rows of controlled DOFs, columns with a nonzero gain,
 //      theta^' = -Gamma^-1 Phi_n^T J^-1 s,  integrated over the step (explicit Euler:
 //      theta^_{k+1} = theta^_k + dt theta^'), then the optional projection onto
 //      [theta_min, theta_max] (component-wise clamp);
@@ -30,6 +31,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 
 #include "rov/core/faults.hpp"
 #include "rov/core/reference_model.hpp"
@@ -38,7 +40,7 @@
 
 namespace rov::core {
 
-template <class Model>
+template <class Model, class Saturation = BoxSaturation<typename Model::Scalar, Model::kDof>>
 class MracController {
  public:
   using S = typename Model::Scalar;
@@ -47,6 +49,7 @@ class MracController {
   using Vec = Eigen::Matrix<S, N, 1>;
   using ParamVec = Eigen::Matrix<S, P, 1>;
   using Regressor = Eigen::Matrix<S, N, P>;
+  static constexpr std::uint32_t kAllDofs = (1U << N) - 1U;
 
   struct Config {
     Vec omega0_rad_s = Vec::Constant(S(0.25));  ///< reference-model natural frequency, eq (34)
@@ -67,6 +70,10 @@ class MracController {
     ParamVec theta_min = ParamVec::Zero();
     ParamVec theta_max = ParamVec::Constant(S(1e6));
 
+    /// Bit i set: DOF i is controlled. An uncontrolled DOF gets no reference model, no
+    /// command (tau_i = 0) and its row of Phi takes no part in the adaptation.
+    std::uint32_t controlled_mask = kAllDofs;
+
     S dt_nominal_s = S(0.02);  ///< loop period the RMD lags are built for [s]
     S dt_max_s = S(0.1);       ///< a larger dt is refused (fault, zero command) [s]
   };
@@ -86,7 +93,14 @@ class MracController {
     bool valid = false;     ///< false: the step was refused and tau is the safe zero
   };
 
-  explicit MracController(const Model& model = Model{}) : model_(model) {}
+  explicit MracController(const Model& model = Model{}, const Saturation& saturation = Saturation{})
+      : model_(model), sat_(saturation) {}
+
+  /// Replaces the RMA saturation rule (for example after the thruster allocation changed).
+  void set_saturation(const Saturation& saturation) { sat_ = saturation; }
+  [[nodiscard]] const Saturation& saturation() const { return sat_; }
+
+  [[nodiscard]] bool controlled(int i) const { return ((cfg_.controlled_mask >> i) & 1U) != 0U; }
 
   /// Validates and takes a configuration; on success the controller is reset.
   ConfigError configure(const Config& cfg) {
@@ -138,7 +152,7 @@ class MracController {
     if (!ref.r.allFinite()) {
       out.faults.set(Fault::kReferenceNonFinite);
     }
-    const auto kin = model_.kinematics(m.x);
+    const auto kin = model_.kinematics(m.x, m.qdot);
     if (!kin.regular()) {
       out.faults.set(Fault::kKinematicsSingular);
     }
@@ -147,14 +161,15 @@ class MracController {
     }
 
     const Vec& xdot = kin.to_earth(m.qdot);  // eq (2)
-    if (!started_) {
-      // Bumpless start: the reference model begins at the measured state.
-      for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < N; ++i) {
+      // Bumpless start: the reference model begins at the measured state. An uncontrolled
+      // DOF's model follows the measurement, so enabling it later is bumpless too.
+      if (!started_ || !controlled(i)) {
         ref_state_[i].x_d = m.x(i);
         ref_state_[i].xdot_d = xdot(i);
       }
-      started_ = true;
     }
+    started_ = true;
 
     Vec& x_d = x_d_step_;
     Vec& xdot_d = xdot_d_step_;
@@ -176,9 +191,12 @@ class MracController {
 
     // 6. RMA, eq (33), acting in this step.
     if (cfg_.rma_enabled) {
+      sat_.factors(tau, cfg_.rma_tau_max, f_a_);
       bool adjusted = false;
       for (int i = 0; i < N; ++i) {
-        f_a_(i) = rma_factor(cfg_.rma_tau_max(i), tau(i));
+        if (!controlled(i) || !(f_a_(i) <= S(1)) || !(f_a_(i) > S(0))) {
+          f_a_(i) = S(1);  // a factor only ever reduces; garbage from the rule is ignored
+        }
         adjusted = adjusted || f_a_(i) < S(1);
       }
       if (adjusted) {
@@ -194,6 +212,11 @@ class MracController {
     s_ = edot + lambda.cwiseProduct(e);
     if (cfg_.rmd_enabled) {
       for (int i = 0; i < N; ++i) {
+        if (!controlled(i)) {
+          rmd_[i].reset();
+          s_adapt_(i) = S(0);
+          continue;
+        }
         const S y = xdot(i) + lambda(i) * m.x(i);      // eq (47)
         const S y_d = xdot_d(i) + lambda(i) * x_d(i);  // eq (35)
         s_adapt_(i) = rmd_[i].update(y, y_d, dt_s);
@@ -202,14 +225,18 @@ class MracController {
       s_adapt_ = s_;
     }
 
-    // 8. Update law (28) / (44) / (49) with the Section 5 normalization.
+    // 8. Update law (28) / (44) / (49) with the Section 5 normalization. Only the active
+    // part of Phi takes part: rows of controlled DOFs, columns with a nonzero gain.
+    for (int i = 0; i < N; ++i) {
+      if (!controlled(i)) phi.row(i).setZero();
+    }
+    for (int j = 0; j < P; ++j) {
+      if (!(cfg_.gamma_inv(j) > S(0))) phi.col(j).setZero();
+    }
     const Vec& s_vehicle = kin.error_to_vehicle(s_adapt_);
-    ParamVec theta_dot;
+    ParamVec theta_dot = -cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle);
     if (cfg_.normalize) {
-      const S norm = S(1) + phi.squaredNorm();
-      theta_dot = -(cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle)) / norm;
-    } else {
-      theta_dot = -cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle);
+      theta_dot /= (S(1) + phi.squaredNorm());
     }
     ParamVec next = theta_hat_ + dt_s * theta_dot;
     if (cfg_.projection_enabled) {
@@ -263,6 +290,7 @@ class MracController {
     if ((c.lambda_rad_s.array() <= S(0)).any()) return ConfigError::kLambdaNotPositive;
     if ((c.gamma_inv.array() < S(0)).any()) return ConfigError::kGammaNotPositive;
     if (!(c.dt_max_s > S(0)) || !(c.dt_nominal_s > S(0))) return ConfigError::kDtMaxNotPositive;
+    if (c.controlled_mask == 0U || (c.controlled_mask & ~kAllDofs) != 0U) return ConfigError::kDofMask;
     if (c.rmd_enabled && ((c.rmd_t_m_s.array() < S(0)).any() || (c.rmd_t_n_s.array() <= S(0)).any())) {
       return ConfigError::kRmdTimeConstant;
     }
@@ -283,11 +311,16 @@ class MracController {
                   Regressor& phi) const {
     Vec a_x;
     for (int i = 0; i < N; ++i) {
-      a_x(i) = ref_[i].acceleration(ref_state_[i], ref.r(i), f_a_(i)) + feedback(i);  // eq (22)
+      // eq (22); an uncontrolled DOF asks for no earth-frame acceleration
+      a_x(i) = controlled(i) ? ref_[i].acceleration(ref_state_[i], ref.r(i), f_a_(i)) + feedback(i) : S(0);
     }
     const Vec& a_q = kin.accel_to_vehicle(a_x, m.qdot);  // eq (19)
     model_.regressor(m.x, m.qdot, a_q, phi);
-    return phi * theta_hat_;  // eq (16) / (48)
+    Vec tau = phi * theta_hat_;  // eq (16) / (48)
+    for (int i = 0; i < N; ++i) {
+      if (!controlled(i)) tau(i) = S(0);
+    }
+    return tau;
   }
 
   Command refuse(Command& out) {
@@ -298,6 +331,7 @@ class MracController {
   }
 
   Model model_;
+  Saturation sat_;
   Config cfg_{};
   bool configured_ = false;
   bool started_ = false;

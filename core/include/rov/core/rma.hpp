@@ -6,6 +6,7 @@
 // desired state asks for less control action while the actuator would saturate.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 
 namespace rov::core {
@@ -20,5 +21,17 @@ template <typename S>
   }
   return tau_max / mag;
 }
+
+/// Per-DOF limits: eq (33) applied to each generalized force with its own tau_max. This is
+/// the paper's case (one actuator per DOF, B = I).
+template <typename S, int N>
+struct BoxSaturation {
+  using Vec = Eigen::Matrix<S, N, 1>;
+  void factors(const Vec& tau, const Vec& tau_max, Vec& f_a) const {
+    for (int i = 0; i < N; ++i) {
+      f_a(i) = rma_factor(tau_max(i), tau(i));
+    }
+  }
+};
 
 }  // namespace rov::core
