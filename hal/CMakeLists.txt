@@ -7,3 +7,12 @@ target_link_libraries(rov_hal INTERFACE rov_core)
 add_library(rov_hal_sim STATIC sim/sim_backend.cpp)
 target_include_directories(rov_hal_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 target_link_libraries(rov_hal_sim PUBLIC rov_hal rov_plant PRIVATE rov_warnings)
+
+add_subdirectory(config)
+
+# Protocol libraries and their tests (present once their work has landed).
+foreach(dir mru dronecan)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

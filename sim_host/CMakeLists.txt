@@ -1,7 +1,7 @@
 # Simulated plant (used by the simulator HAL backend) and the rov_sim host binary.
-add_library(rov_plant STATIC plant/yaw_plant.cpp)
+add_library(rov_plant STATIC plant/yaw_plant.cpp plant/vehicle_plant.cpp)
 target_include_directories(rov_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plant)
-target_link_libraries(rov_plant PRIVATE rov_warnings)
+target_link_libraries(rov_plant PUBLIC rov_core PRIVATE rov_warnings)
 
 # Everything of rov_sim except main(), so tests and benchmarks drive the same code.
 add_library(rov_sim_lib STATIC src/paper.cpp src/nyquist.cpp src/atomic_file.cpp)

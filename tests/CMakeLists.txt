@@ -11,8 +11,19 @@ function(rov_add_gtest name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Python for the independent-implementation checks (dronecan from PyPI, pynmea2 and
+# python-can from Debian). tests/install_deps.sh makes a venv that sees both.
+if(DEFINED ENV{ROV_TEST_PYTHON})
+  set(_rov_py_default $ENV{ROV_TEST_PYTHON})
+else()
+  set(_rov_py_default /usr/bin/python3)
+endif()
+set(ROV_TEST_PYTHON ${_rov_py_default} CACHE FILEPATH "Python with dronecan, pynmea2 and python-can for the tests")
+
 add_subdirectory(unit)
 add_subdirectory(sitl)
+add_subdirectory(fuzz)  # libFuzzer harnesses, built only with clang
 if(ROV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+add_subdirectory(vcan)

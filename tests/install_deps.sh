@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Installs what building, running and testing needs on Debian 12 (root, or via sudo).
-# Idempotent: apt-get skips what is already there.
+# Idempotent: apt-get skips what is already there. Also makes the Python venv the tests
+# use for independent protocol implementations (prints its path; see ROV_TEST_PYTHON).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 packages=(
-  cmake make g++ libeigen3-dev          # build
-  libgtest-dev libgmock-dev libbenchmark-dev  # tests and benchmarks
-  python3 python3-matplotlib            # rov_sim plots
-  clang-format                          # style check
+  cmake make g++ libeigen3-dev libtomlplusplus-dev   # build
+  libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
+  python3 python3-matplotlib                          # rov_sim plots
+  clang clang-format                                  # fuzzing (libFuzzer), style check
+  python3-venv python3-nmea2 python3-can              # independent protocol peers for tests
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -18,4 +20,19 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "installing: ${missing[*]}"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The dronecan reference stack comes from PyPI; Debian's python is externally managed, so
+# it goes into a venv that also sees Debian's pynmea2 and python-can.
+venv=${ROV_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/rov-venv}
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import dronecan, pynmea2, can" 2>/dev/null; then
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check "dronecan==1.0.27"
+fi
+echo "test python: $venv/bin/python"
+
+# Real SocketCAN tests need vcan: where this kernel lacks it, they run in a small VM whose
+# kernel and initramfs tests/vcan/prepare_vm.sh fetches from Debian (once, cached).
+if ! [ -e /sys/class/net/vcan0 ] && ! grep -qw vcan /proc/modules 2>/dev/null; then
+  $SUDO "$(dirname "$0")/vcan/prepare_vm.sh"
 fi

@@ -1,23 +1,40 @@
 #!/usr/bin/env bash
 # The whole test suite: configure, build (warnings are errors), run every ctest tier.
-#   tests/run_tests.sh              release-with-asserts build in build-test/
+#   tests/run_tests.sh              release-with-asserts build in build-test/, all tiers
 #   tests/run_tests.sh --sanitize   AddressSanitizer + UBSan build in build-asan/ (unit, sitl)
-#   tests/run_tests.sh --format     clang-format check of our sources only
+#   tests/run_tests.sh --fuzz       clang libFuzzer harnesses, FUZZ_SECONDS each (default 30)
+#   tests/run_tests.sh --format     clang-format check of our sources
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
 mode=${1:-}
+venv=${ROV_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/rov-venv}
+if [ -z "${ROV_TEST_PYTHON:-}" ] && [ -x "$venv/bin/python" ]; then export ROV_TEST_PYTHON="$venv/bin/python"; fi
+py_flag=()
+if [ -n "${ROV_TEST_PYTHON:-}" ]; then py_flag=(-DROV_TEST_PYTHON="$ROV_TEST_PYTHON"); fi
 case "$mode" in
   "")
-    cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_BUILD_BENCHMARKS=ON
+    cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_BUILD_BENCHMARKS=ON "${py_flag[@]}"
     cmake --build build-test -j"$jobs"
     ctest --test-dir build-test --output-on-failure -j"$jobs"
     ;;
   --sanitize)
-    cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DROV_SANITIZE=address,undefined -DROV_BUILD_BENCHMARKS=OFF
+    cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DROV_SANITIZE=address,undefined -DROV_BUILD_BENCHMARKS=OFF \
+      "${py_flag[@]}"
     cmake --build build-asan -j"$jobs"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       ctest --test-dir build-asan --output-on-failure -j"$jobs" -L 'unit|sitl'
+    ;;
+  --fuzz)
+    cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DROV_BUILD_BENCHMARKS=OFF -DROV_BUILD_TESTS=ON
+    cmake --build build-fuzz -j"$jobs" --target fuzz_dronecan fuzz_mru
+    for f in fuzz_dronecan fuzz_mru; do
+      corpus=$(mktemp -d)
+      echo "fuzzing $f for ${FUZZ_SECONDS:-30} s"
+      "build-fuzz/tests/fuzz/$f" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+      rm -rf "$corpus"
+    done
     ;;
   --format)
     files=$(git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
@@ -26,7 +43,7 @@ case "$mode" in
     echo "clang-format: $(echo "$files" | wc -l) files clean"
     ;;
   *)
-    echo "usage: tests/run_tests.sh [--sanitize|--format]" >&2
+    echo "usage: tests/run_tests.sh [--sanitize|--fuzz|--format]" >&2
     exit 2
     ;;
 esac

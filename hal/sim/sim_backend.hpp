@@ -5,7 +5,11 @@
 
 #include <cstdint>
 
+#include <vector>
 #include "rov/hal/hal.hpp"
+
+#include "rov/core/thrust_curve.hpp"
+#include "vehicle_plant.hpp"
 #include "yaw_plant.hpp"
 
 namespace rov::hal::sim {
@@ -45,6 +49,40 @@ class SimYawActuator final : public ThrusterOutput {
 
  private:
   double tau_c_ = 0.0;
+};
+
+/// Pose and body velocity of the 6-DOF plant, as a motion sensor reports them (heading
+/// wrapped to [-pi, pi)). All 12 components are marked valid.
+class SimVehicleSensor final : public MotionSensor {
+ public:
+  SimVehicleSensor(const rov::sim::VehiclePlant& plant, const SimClock& clock) : plant_(plant), clock_(clock) {}
+  Status read(MotionSample& out) override;
+  void set_silent(bool silent) { silent_ = silent; }
+
+ private:
+  const rov::sim::VehiclePlant& plant_;
+  const SimClock& clock_;
+  bool silent_ = false;
+};
+
+/// The thruster bus of the simulated vehicle: each setpoint [N] becomes the normalized ESC
+/// command of that thruster's curve (as the firmware's ESC output does), which the plant
+/// turns back into thrust through the same curve, deadband included.
+class SimThrusterBank final : public ThrusterOutput {
+ public:
+  SimThrusterBank(rov::sim::VehiclePlant& plant, std::vector<rov::core::ThrustCurve<double>> curves)
+      : plant_(plant), curves_(std::move(curves)) {}
+  Status write(const ThrusterSetpoints& sp) override;
+  [[nodiscard]] std::size_t thruster_count() const override { return curves_.size(); }
+  /// Setpoints of the last write [N] and the commands sent [-1, 1].
+  [[nodiscard]] const ThrusterSetpoints& last_setpoints() const { return last_; }
+  [[nodiscard]] double last_command(std::size_t j) const { return u_[j]; }
+
+ private:
+  rov::sim::VehiclePlant& plant_;
+  std::vector<rov::core::ThrustCurve<double>> curves_;
+  ThrusterSetpoints last_{};
+  std::array<double, kMaxThrusters> u_{};
 };
 
 }  // namespace rov::hal::sim

@@ -1,0 +1,57 @@
+// Io policy for the 6-DOF controller: the full motion sample in (eta with a continuous
+// heading, nu), the generalized force out through the thruster allocation (per-thruster
+// setpoints in newtons, desaturated by scaling the whole wrench).
+#pragma once
+
+#include <cstdint>
+
+#include "rov/core/allocation.hpp"
+#include "rov/core/angle.hpp"
+#include "rov/hal/hal.hpp"
+
+namespace rov::hal {
+
+template <class Controller, int P = static_cast<int>(kMaxThrusters)>
+class SixDofIo {
+ public:
+  using Allocator = core::ThrusterAllocator<typename Controller::S, P>;
+
+  explicit SixDofIo(const Allocator& alloc) : alloc_(alloc) {}
+
+  /// Needs all 12 components (roll and pitch enter J(eta) even when not controlled).
+  bool measurement(const MotionSample& s, typename Controller::Measurement& m) {
+    if ((s.valid_mask & 0x0FFFU) != 0x0FFFU) {
+      return false;
+    }
+    if (s.stamp_ns != last_stamp_ns_ || !unwrap_.started()) {
+      psi_ = unwrap_.update(s.eta[5]);
+      last_stamp_ns_ = s.stamp_ns;
+    }
+    using S = typename Controller::S;
+    for (int i = 0; i < 6; ++i) {
+      m.x(i) = static_cast<S>(s.eta[static_cast<std::size_t>(i)]);
+      m.qdot(i) = static_cast<S>(s.nu[static_cast<std::size_t>(i)]);
+    }
+    m.x(5) = static_cast<S>(psi_);
+    return true;
+  }
+
+  void setpoints(const typename Controller::Command& cmd, ThrusterSetpoints& sp) {
+    typename Allocator::Thrusts f;
+    scale_ = static_cast<double>(alloc_.allocate(cmd.tau, f));
+    sp.count = static_cast<std::size_t>(alloc_.count());
+    for (std::size_t j = 0; j < sp.count; ++j) sp.thrust[j] = static_cast<double>(f(static_cast<int>(j)));
+  }
+
+  /// Desaturation scale of the last allocation (1: no thruster at its limit).
+  [[nodiscard]] double last_scale() const { return scale_; }
+
+ private:
+  const Allocator& alloc_;
+  core::AngleUnwrapper<double> unwrap_{};
+  double psi_ = 0.0;
+  double scale_ = 1.0;
+  std::int64_t last_stamp_ns_ = -1;
+};
+
+}  // namespace rov::hal

@@ -1,0 +1,12 @@
+# Real-SocketCAN tests (label vcan). with_vcan.sh runs the command directly where the
+# kernel has vcan and inside a small qemu VM elsewhere (prepare it once with
+# tests/vcan/prepare_vm.sh, as root). See the top of with_vcan.sh for running many
+# tests (label vcan_inner) inside one VM boot.
+set(ROV_WITH_VCAN ${CMAKE_CURRENT_SOURCE_DIR}/with_vcan.sh)
+
+add_test(NAME vcan_smoke
+         COMMAND ${ROV_WITH_VCAN} --auto -- ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(vcan_smoke PROPERTIES
+  LABELS vcan
+  TIMEOUT 600)   # the VM itself is killed after VCAN_VM_TIMEOUT (default 300 s)
