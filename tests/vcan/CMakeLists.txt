@@ -3,10 +3,14 @@
 # tests/vcan/prepare_vm.sh, as root). See the top of with_vcan.sh for running many
 # tests (label vcan_inner) inside one VM boot.
 set(ROV_WITH_VCAN ${CMAKE_CURRENT_SOURCE_DIR}/with_vcan.sh)
+# Inside the VM /tmp is a fresh tmpfs: share the source and build trees explicitly, so a
+# checkout under /tmp (as CI's may be) is visible there too.
+set(ROV_VCAN_ENV "VCAN_RW_DIRS=${PROJECT_SOURCE_DIR}:${CMAKE_BINARY_DIR}")
 
 add_test(NAME vcan_smoke
          COMMAND ${ROV_WITH_VCAN} --auto -- ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.sh
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(vcan_smoke PROPERTIES
   LABELS vcan
+  ENVIRONMENT "${ROV_VCAN_ENV}"
   TIMEOUT 600)   # the VM itself is killed after VCAN_VM_TIMEOUT (default 300 s)
