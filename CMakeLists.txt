@@ -14,6 +14,7 @@ option(ROV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(ROV_SANITIZE "" CACHE STRING "Sanitizers for a checking build, e.g. address,undefined")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus 3 REQUIRED)  # configuration files (Debian libtomlplusplus-dev)
 
 # Warnings as errors for our own code only (third-party headers come in as SYSTEM).
 add_library(rov_warnings INTERFACE)

@@ -4,9 +4,9 @@ target_include_directories(rov_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plant)
 target_link_libraries(rov_plant PUBLIC rov_core PRIVATE rov_warnings)
 
 # Everything of rov_sim except main(), so tests and benchmarks drive the same code.
-add_library(rov_sim_lib STATIC src/paper.cpp src/nyquist.cpp src/atomic_file.cpp)
+add_library(rov_sim_lib STATIC src/paper.cpp src/nyquist.cpp src/atomic_file.cpp src/scenario.cpp)
 target_include_directories(rov_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(rov_sim_lib PUBLIC rov_core rov_hal rov_hal_sim PRIVATE rov_warnings)
+target_link_libraries(rov_sim_lib PUBLIC rov_core rov_hal rov_hal_sim rov_config PRIVATE rov_warnings)
 
 add_executable(rov_sim src/main.cpp)
 target_link_libraries(rov_sim PRIVATE rov_sim_lib rov_warnings)

@@ -1,6 +1,7 @@
 // rov_sim: the host simulation. Subcommands:
 //   rov_sim paper   --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]
 //   rov_sim nyquist --out DIR [--no-plot]
+//   rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]
 // Usage errors print one line to stderr and exit 2 before any file is created.
 #include <spawn.h>
 #include <sys/wait.h>
@@ -18,6 +19,7 @@
 #include "atomic_file.hpp"
 #include "nyquist.hpp"
 #include "paper.hpp"
+#include "scenario.hpp"
 
 extern char** environ;
 
@@ -27,7 +29,8 @@ using rov::sim::PaperSettings;
 
 constexpr const char* kUsage =
     "usage: rov_sim paper --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]\n"
-    "       rov_sim nyquist --out DIR [--no-plot]\n";
+    "       rov_sim nyquist --out DIR [--no-plot]\n"
+    "       rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]\n";
 
 struct Options {
   std::string command;
@@ -35,6 +38,8 @@ struct Options {
   std::optional<int> case_number;
   bool plot = true;
   PaperSettings settings;
+  std::string scenario_file;
+  rov::sim::ScenarioOptions scenario;
 };
 
 struct UsageError {
@@ -51,11 +56,19 @@ bool parse_number(const char* text, double& out) {
 }
 
 std::optional<UsageError> parse(int argc, char** argv, Options& o) {
-  if (argc < 2) return UsageError{"missing subcommand (paper or nyquist)"};
+  if (argc < 2) return UsageError{"missing subcommand (paper, nyquist or scenario)"};
   o.command = argv[1];
-  if (o.command != "paper" && o.command != "nyquist") return UsageError{"unknown subcommand '" + o.command + "'"};
+  if (o.command != "paper" && o.command != "nyquist" && o.command != "scenario") {
+    return UsageError{"unknown subcommand '" + o.command + "'"};
+  }
   const bool paper = o.command == "paper";
-  for (int i = 2; i < argc; ++i) {
+  int first = 2;
+  if (o.command == "scenario") {
+    if (argc < 3 || argv[2][0] == '-') return UsageError{"scenario needs a FILE"};
+    o.scenario_file = argv[2];
+    first = 3;
+  }
+  for (int i = first; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> const char* {
       if (i + 1 >= argc) return nullptr;
@@ -86,6 +99,12 @@ std::optional<UsageError> parse(int argc, char** argv, Options& o) {
         if (x > 1e5) return UsageError{"--duration is limited to 100000 s"};
         o.settings.duration_s = x;
       }
+    } else if (o.command == "scenario" && (a == "--rmd" || a == "--rma")) {
+      const char* v = value(a.c_str());
+      if (v == nullptr || (std::strcmp(v, "on") != 0 && std::strcmp(v, "off") != 0)) {
+        return UsageError{a + " needs on or off"};
+      }
+      (a == "--rmd" ? o.scenario.rmd : o.scenario.rma) = std::strcmp(v, "on") == 0;
     } else {
       return UsageError{"unknown option '" + a + "' for " + o.command};
     }
@@ -151,6 +170,43 @@ int run_paper(const Options& o) {
   return 0;
 }
 
+int run_scenario(const Options& o, const rov::sim::ScenarioSpec& spec) {
+  const auto res = rov::sim::run_scenario(spec, o.scenario);
+  const std::string base = o.out_dir + "/" + spec.name;
+  if (auto err = rov::sim::write_scenario_csv(base + ".csv", res); !err.empty()) {
+    std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+    return 1;
+  }
+  const auto& s = res.summary;
+  const char* names[6] = {"x [m]", "y [m]", "z [m]", "roll [deg]", "pitch [deg]", "yaw [deg]"};
+  std::printf("scenario %s: %zu steps, desaturated %.1f %% of steps\n", spec.name.c_str(), res.rows.size(),
+              100.0 * s.saturated_share);
+  std::printf("%-12s %12s %12s\n", "DOF", "RMS error", "max error");
+  for (int i = 0; i < 6; ++i) {
+    const double k = i >= 3 ? 180.0 / M_PI : 1.0;
+    const auto u = static_cast<std::size_t>(i);
+    std::printf("%-12s %12.4f %12.4f%s\n", names[i], s.rms_error[u] * k, s.max_error[u] * k,
+                ((spec.dof_mask >> i) & 1U) != 0U ? "" : "  (not controlled: excursion from start)");
+  }
+  const char* est_names[3] = {"M_11 [kg]", "M_66 [kg m2]", "W - B [N]"};
+  const std::size_t est_idx[3] = {0, 5, 18};
+  for (int i = 0; i < 3; ++i) {
+    std::printf("%-14s estimate %10.3f  simulated %10.3f\n", est_names[i], res.theta_final[est_idx[i]],
+                res.theta_true[est_idx[i]]);
+  }
+  if (!s.completed) {
+    std::fprintf(stderr, "rov_sim: %s: %s\n", spec.file.c_str(), s.failure.c_str());
+    return 1;
+  }
+  if (o.plot) {
+    if (auto err = run_plot("plot_scenario.py", {base + ".csv", base + ".png", spec.name}); !err.empty()) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
 int run_nyquist(const Options& o) {
   const std::vector<double> t_n{1.0, 0.5, 0.05};
   const auto pts = rov::sim::nyquist_curves(rov::sim::NyquistSettings{}, t_n);
@@ -192,11 +248,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "rov_sim: %s (rov_sim --help for usage)\n", err->message.c_str());
     return 2;
   }
+  rov::sim::ScenarioSpec spec;
+  if (o.command == "scenario") {
+    std::string err;
+    if (!rov::sim::load_scenario(o.scenario_file, spec, err)) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return 2;
+    }
+  }
   std::error_code ec;
   std::filesystem::create_directories(o.out_dir, ec);
   if (ec) {
     std::fprintf(stderr, "rov_sim: cannot create %s: %s\n", o.out_dir.c_str(), ec.message().c_str());
     return 1;
   }
+  if (o.command == "scenario") return run_scenario(o, spec);
   return o.command == "paper" ? run_paper(o) : run_nyquist(o);
 }

@@ -2,3 +2,4 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE benchmark::benchmark rov_sim_lib rov_warnings)
+target_compile_definitions(bench_controller PRIVATE ROV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")

@@ -5,8 +5,11 @@
 #include <cmath>
 
 #include "paper.hpp"
+#include "rov/core/allocation.hpp"
 #include "rov/core/decoupled_model.hpp"
+#include "rov/core/fossen_regressor.hpp"
 #include "rov/core/mrac.hpp"
+#include "scenario.hpp"
 
 namespace {
 
@@ -59,6 +62,84 @@ void BM_PaperCase600s(benchmark::State& state) {
   state.counters["steps"] = 30000;
 }
 BENCHMARK(BM_PaperCase600s)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond);
+
+// The 6-DOF step of the firmware: Fossen regressor, Euler kinematics, RMA through the
+// allocation, RMD, projection, then allocation and desaturation of the 8 thrusters.
+void BM_SixDofStepWithAllocation(benchmark::State& state) {
+  using Model = rov::core::FossenRegressorModel<double>;
+  using Alloc = rov::core::ThrusterAllocator<double, 8>;
+  using C = rov::core::MracController<Model, rov::core::AllocationSaturation<double, 8>>;
+  rov::sim::ScenarioSpec spec;
+  std::string err;
+  if (!rov::sim::load_scenario(std::string(ROV_SCENARIO_DIR) + "/lawnmower.toml", spec, err)) {
+    state.SkipWithError(err.c_str());
+    return;
+  }
+  Alloc alloc;
+  Alloc::ConfigMatrix b = Alloc::ConfigMatrix::Zero();
+  Alloc::Thrusts lo, hi;
+  for (int j = 0; j < 8; ++j) {
+    const auto& t = spec.vehicle.thrusters[static_cast<std::size_t>(j)];
+    b.col(j) = rov::core::thruster_column<double>(Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]),
+                                                  Eigen::Vector3d(t.direction[0], t.direction[1], t.direction[2]));
+    lo(j) = -t.max_reverse_n;
+    hi(j) = t.max_forward_n;
+  }
+  if (alloc.configure(b, 8, lo, hi, Alloc::Thrusts::Ones(), 0x3F) != rov::core::AllocationError::kOk) {
+    state.SkipWithError("allocation");
+    return;
+  }
+  C::Config cfg;
+  cfg.gamma_inv.setConstant(10.0);
+  cfg.theta0 = Model::theta_of(spec.vehicle.params);
+  cfg.rmd_enabled = true;
+  cfg.rma_enabled = true;
+  cfg.projection_enabled = true;
+  cfg.theta_min = -1e3 * C::ParamVec::Ones();
+  cfg.theta_max = 1e3 * C::ParamVec::Ones();
+  C c(Model{}, rov::core::AllocationSaturation<double, 8>(&alloc));
+  if (c.configure(cfg) != rov::core::ConfigError::kOk) {
+    state.SkipWithError("configure");
+    return;
+  }
+  constexpr int kSamples = 3000;
+  static C::Measurement m[kSamples];
+  static C::Reference r[kSamples];
+  for (int k = 0; k < kSamples; ++k) {
+    for (int i = 0; i < 6; ++i) {
+      m[k].x(i) = 0.3 * std::sin(0.001 * k + i);
+      m[k].qdot(i) = 0.1 * std::cos(0.001 * k + i);
+      r[k].r(i) = k < kSamples / 2 ? 1.0 : -1.0;
+    }
+  }
+  Alloc::Thrusts f;
+  int k = 0;
+  for (auto _ : state) {
+    auto cmd = c.step(m[k], r[k], 0.02);
+    benchmark::DoNotOptimize(alloc.allocate(cmd.tau, f));
+    benchmark::DoNotOptimize(f);
+    k = k + 1 == kSamples ? 0 : k + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SixDofStepWithAllocation);
+
+// The whole 6-DOF closed loop (controller, allocation, plant with 8 thruster lags, RK4 at
+// 10 substeps per 20 ms), as a multiple of real time: "x_realtime" = simulated s per wall s.
+void BM_ScenarioLawnmower(benchmark::State& state) {
+  rov::sim::ScenarioSpec spec;
+  std::string err;
+  if (!rov::sim::load_scenario(std::string(ROV_SCENARIO_DIR) + "/lawnmower.toml", spec, err)) {
+    state.SkipWithError(err.c_str());
+    return;
+  }
+  for (auto _ : state) {
+    auto res = rov::sim::run_scenario(spec, rov::sim::ScenarioOptions{});
+    benchmark::DoNotOptimize(res.summary);
+  }
+  state.counters["x_realtime"] = benchmark::Counter(spec.duration_s, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ScenarioLawnmower)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -37,7 +37,34 @@ check "[ $? -eq 0 ]" "nyquist failed: $(cat "$tmp/err")"
 check "[ \"\$(head -1 '$tmp/nq/nyquist.csv')\" = 't_n,omega,re,im' ]" "nyquist.csv header"
 check "[ \$(cut -d, -f1 '$tmp/nq/nyquist.csv' | sort -u | wc -l) -eq 4 ]" "nyquist.csv should hold 3 curves"
 
+# Scenarios: a broken file names file, line and key, exits 2 and creates nothing.
+scen_dir=$(cd "$(dirname "$0")/../../sim_host/scenarios" && pwd)
+sed 's/^duration_s = 200.0/duration_s = -5/' "$scen_dir/lawnmower.toml" >"$scen_dir/.cli_test_bad.toml"
+"$sim" scenario "$scen_dir/.cli_test_bad.toml" --out "$tmp/sx" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+rm -f "$scen_dir/.cli_test_bad.toml"
+check "[ $rc -eq 2 ]" "broken scenario exit $rc, expected 2"
+check "[ \$(wc -l <'$tmp/err') -eq 1 ]" "broken scenario: not one line: $(cat "$tmp/err")"
+check "grep -q '.cli_test_bad.toml:[0-9]*: scenario.duration_s: out of range' '$tmp/err'" "broken scenario message: $(cat "$tmp/err")"
+check "[ ! -e '$tmp/sx' ]" "broken scenario left files behind"
+for args in "scenario" "scenario /nonexistent.toml --out $tmp/sx" "scenario $scen_dir/lawnmower.toml --out $tmp/sx --rmd maybe"; do
+  # shellcheck disable=SC2086
+  "$sim" $args >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  check "[ $rc -eq 2 ]" "'$args' exit $rc, expected 2"
+  check "[ \$(wc -l <'$tmp/err') -eq 1 ]" "'$args' stderr is not one line: $(cat "$tmp/err")"
+  check "[ ! -e '$tmp/sx' ]" "'$args' left files behind"
+done
+"$sim" scenario "$scen_dir/attitude_6dof.toml" --out "$tmp/sc" --no-plot --rmd off --rma off >"$tmp/summary" 2>"$tmp/err"
+check "[ $? -eq 0 ]" "scenario run failed: $(cat "$tmp/err")"
+check "head -1 '$tmp/sc/attitude_6dof.csv' | grep -q '^t,x,y,z,phi,theta,psi,x_d,y_d,z_d,phi_d,theta_d,psi_d,u,v,w,p,q,r,tau_c_X'" "scenario CSV header"
+check "head -1 '$tmp/sc/attitude_6dof.csv' | grep -q 'f_c_8,f_1,.*f_8,th_M11,.*th_BGz,f_a_X,.*f_a_N,desat$'" "scenario CSV header tail"
+check "[ \$(wc -l <'$tmp/sc/attitude_6dof.csv') -eq 7501 ]" "scenario CSV row count"
+check "grep -q 'roll \[deg\]' '$tmp/summary'" "scenario summary"
+
 if [ "$with_plot" = "--with-plot" ]; then
+  "$sim" scenario "$scen_dir/lawnmower.toml" --out "$tmp/scp" >/dev/null 2>"$tmp/err"
+  check "[ $? -eq 0 ] && [ -s '$tmp/scp/lawnmower.png' ]" "scenario plot failed: $(cat "$tmp/err")"
   "$sim" paper --out "$tmp/plot" --case 1 --duration 60 >/dev/null 2>"$tmp/err"
   check "[ $? -eq 0 ]" "plotting failed: $(cat "$tmp/err")"
   check "[ -s '$tmp/plot/case1.png' ] && head -c 8 '$tmp/plot/case1.png' | od -An -c | grep -q 'P   N   G'" "case1.png is not a PNG"

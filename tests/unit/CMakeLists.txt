@@ -14,6 +14,9 @@ target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests/sup
 rov_add_gtest(test_hal_cycle LABEL unit SOURCES hal/test_control_cycle.cpp LIBS rov_hal)
 rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
 
+rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp LIBS rov_sim_lib rov_config)
+target_compile_definitions(test_config PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # The build-time check of core/ must catch what it is for, and pass clean code.
 add_test(NAME core_check_catches_violations
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/core_check/bad
@@ -29,7 +32,7 @@ add_test(NAME core_check_passes_core
 set_tests_properties(core_check_passes_core PROPERTIES LABELS unit)
 
 # Protocol libraries and their tests (present once their work has landed).
-foreach(dir mru dronecan)
+foreach(dir mru dronecan linux_serial linux_can)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -14,3 +14,6 @@ set_tests_properties(vcan_smoke PROPERTIES
   LABELS vcan
   ENVIRONMENT "${ROV_VCAN_ENV}"
   TIMEOUT 600)   # the VM itself is killed after VCAN_VM_TIMEOUT (default 300 s)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
+  add_subdirectory(can)  # SocketCAN thruster bus tests (one VM boot for all of them)
+endif()

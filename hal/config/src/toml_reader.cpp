@@ -1,4 +1,3 @@
-#define TOML_EXCEPTIONS 0
 #include "rov/config/toml_reader.hpp"
 
 #include <toml++/toml.h>

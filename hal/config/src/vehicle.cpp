@@ -1,4 +1,3 @@
-#define TOML_EXCEPTIONS 0
 #include "rov/config/vehicle.hpp"
 
 #include <toml++/toml.h>

@@ -1,0 +1,373 @@
+#include "scenario.hpp"
+
+#include <toml++/toml.h>
+#include <cmath>
+#include <cstdio>
+
+#include "atomic_file.hpp"
+#include "rov/config/toml_reader.hpp"
+#include "rov/core/allocation.hpp"
+#include "rov/core/fossen_regressor.hpp"
+#include "rov/core/mrac.hpp"
+#include "rov/hal/control_cycle.hpp"
+#include "rov/hal/six_dof_io.hpp"
+#include "sim_backend.hpp"
+#include "vehicle_plant.hpp"
+
+namespace rov::sim {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr const char* kDofNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+
+using Model = core::FossenRegressorModel<double>;
+using Alloc = core::ThrusterAllocator<double, 8>;
+using Controller = core::MracController<Model, core::AllocationSaturation<double, 8>>;
+using Io = hal::SixDofIo<Controller, 8>;
+
+template <std::size_t N>
+void copy_to(const std::vector<double>& v, std::array<double, N>& a, double scale = 1.0) {
+  for (std::size_t i = 0; i < N && i < v.size(); ++i) a[i] = v[i] * scale;
+}
+
+std::array<double, 6> pose_from(const std::vector<double>& v) {
+  std::array<double, 6> p{};
+  for (std::size_t i = 0; i < 6 && i < v.size(); ++i) p[i] = i < 3 ? v[i] : v[i] * kDeg;
+  return p;
+}
+
+}  // namespace
+
+bool load_scenario(const std::string& path, ScenarioSpec& out, std::string& error) {
+  config::TomlReader r(path);
+  if (!r.ok()) {
+    error = r.error();
+    return false;
+  }
+  const toml::table& root = *r.root();
+  r.only_keys(root, "", {"scenario", "plant", "controller", "setpoint"});
+  ScenarioSpec s;
+  s.file = path;
+  std::string vehicle_ref;
+  const toml::table* sc = r.table(root, "", "scenario", true);
+  if (sc != nullptr) {
+    r.only_keys(*sc, "scenario", {"name", "vehicle", "duration_s", "dt_s", "substeps"});
+    s.name = r.string(*sc, "scenario", "name", std::nullopt);
+    vehicle_ref = r.string(*sc, "scenario", "vehicle", std::nullopt);
+    s.duration_s = r.number(*sc, "scenario", "duration_s", std::nullopt, 0.02, 1e5);
+    s.dt_s = r.number(*sc, "scenario", "dt_s", 0.02, 1e-3, 0.1);
+    s.substeps = static_cast<int>(r.integer(*sc, "scenario", "substeps", 10, 1, 1000));
+  }
+  if (r.ok() && sc != nullptr) {
+    const std::string vpath = config::resolve_relative(path, vehicle_ref);
+    std::string verr;
+    if (!config::load_vehicle(vpath, s.vehicle, verr)) {
+      r.fail(sc->get("vehicle"), "scenario.vehicle", "in the vehicle file: " + verr);
+    }
+  }
+  const std::size_t n_thr = s.vehicle.thrusters.size();
+  s.thruster_time_constant_scale.assign(n_thr, 1.0);
+  if (const toml::table* p = r.ok() ? r.table(root, "", "plant", false) : nullptr) {
+    r.only_keys(*p, "plant", {"mass_scale", "thruster_time_constant_scale", "initial_pose"});
+    s.plant_mass_scale = r.number(*p, "plant", "mass_scale", 1.0, 0.1, 10.0);
+    s.thruster_time_constant_scale =
+        r.numbers(*p, "plant", "thruster_time_constant_scale", n_thr, std::vector<double>(n_thr, 1.0), 0.0, 100.0);
+    s.initial_pose = pose_from(r.numbers(*p, "plant", "initial_pose", 6, std::vector<double>(6, 0.0), -1e4, 1e4));
+  }
+  const toml::table* c = r.ok() ? r.table(root, "", "controller", true) : nullptr;
+  std::string estimate_ref = vehicle_ref;
+  if (c != nullptr) {
+    r.only_keys(*c, "controller",
+                {"dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s", "rma", "normalize",
+                 "projection", "gamma_inv", "initial_estimate"});
+    const auto dofs = r.strings(*c, "controller", "dofs", std::nullopt);
+    s.dof_mask = 0;
+    for (const auto& d : dofs) {
+      bool found = false;
+      for (std::uint32_t i = 0; i < 6; ++i) {
+        if (d == kDofNames[i]) {
+          s.dof_mask |= 1U << i;
+          found = true;
+        }
+      }
+      if (!found && r.ok()) {
+        r.fail(c->get("dofs"), "controller.dofs", "unknown DOF '" + d + "' (x, y, z, roll, pitch, yaw)");
+      }
+    }
+    if (r.ok() && s.dof_mask == 0) r.fail(c->get("dofs"), "controller.dofs", "no DOF to control");
+    copy_to(r.numbers(*c, "controller", "omega0_rad_s", 6, std::nullopt, 1e-3, 100.0), s.omega0);
+    copy_to(r.numbers(*c, "controller", "zeta", 6, std::vector<double>(6, 1.0), 0.05, 10.0), s.zeta);
+    copy_to(r.numbers(*c, "controller", "lambda_rad_s", 6, std::nullopt, 1e-3, 100.0), s.lambda);
+    s.rmd = r.boolean(*c, "controller", "rmd", false);
+    s.rmd_t_m_s = r.number(*c, "controller", "rmd_t_m_s", 0.15, 0.0, 10.0);
+    s.rmd_t_n_s = r.number(*c, "controller", "rmd_t_n_s", 0.05, 1e-3, 10.0);
+    s.rma = r.boolean(*c, "controller", "rma", false);
+    s.normalize = r.boolean(*c, "controller", "normalize", true);
+    s.projection = r.boolean(*c, "controller", "projection", false);
+    if (const toml::table* g = r.table(*c, "controller", "gamma_inv", true)) {
+      const std::string pre = "controller.gamma_inv";
+      r.only_keys(*g, pre, {"mass", "linear_damping", "quadratic_damping", "net_weight", "restoring_moment"});
+      const auto m = r.numbers(*g, pre, "mass", 6, std::nullopt, 0.0, 1e9);
+      const auto dl = r.numbers(*g, pre, "linear_damping", 6, std::nullopt, 0.0, 1e9);
+      const auto dq = r.numbers(*g, pre, "quadratic_damping", 6, std::nullopt, 0.0, 1e9);
+      const double nw = r.number(*g, pre, "net_weight", std::nullopt, 0.0, 1e9);
+      const auto rm = r.numbers(*g, pre, "restoring_moment", 3, std::nullopt, 0.0, 1e9);
+      for (std::size_t i = 0; i < 6; ++i) {
+        s.gamma_inv[i] = m[i];
+        s.gamma_inv[6 + i] = dl[i];
+        s.gamma_inv[12 + i] = dq[i];
+      }
+      s.gamma_inv[18] = nw;
+      for (std::size_t i = 0; i < 3; ++i) s.gamma_inv[19 + i] = rm[i];
+    }
+    if (const toml::table* e = r.table(*c, "controller", "initial_estimate", false)) {
+      const std::string pre = "controller.initial_estimate";
+      r.only_keys(*e, pre, {"vehicle", "mass_scale", "added_mass_scale", "damping_scale"});
+      estimate_ref = r.string(*e, pre, "vehicle", vehicle_ref);
+      s.est_mass_scale = r.number(*e, pre, "mass_scale", 1.0, 0.05, 20.0);
+      s.est_added_mass_scale = r.number(*e, pre, "added_mass_scale", 1.0, 0.0, 20.0);
+      s.est_damping_scale = r.number(*e, pre, "damping_scale", 1.0, 0.0, 20.0);
+      if (r.ok()) {
+        std::string verr;
+        if (!config::load_vehicle(config::resolve_relative(path, estimate_ref), s.estimate, verr)) {
+          r.fail(e->get("vehicle") != nullptr ? e->get("vehicle") : e, pre + ".vehicle",
+                 "in the vehicle file: " + verr);
+        }
+      }
+    } else {
+      s.estimate = s.vehicle;
+    }
+  }
+  const auto sps = r.ok() ? r.tables(root, "", "setpoint", true) : std::vector<const toml::table*>{};
+  for (std::size_t i = 0; i < sps.size() && r.ok(); ++i) {
+    const std::string pre = "setpoint[" + std::to_string(i) + "]";
+    r.only_keys(*sps[i], pre, {"t_s", "pose"});
+    Setpoint sp;
+    sp.t_s = r.number(*sps[i], pre, "t_s", std::nullopt, 0.0, 1e5);
+    sp.pose = pose_from(r.numbers(*sps[i], pre, "pose", 6, std::nullopt, -1e4, 1e4));
+    if (r.ok() && !s.setpoints.empty() && !(sp.t_s > s.setpoints.back().t_s)) {
+      r.fail(sps[i]->get("t_s"), pre + ".t_s", "set-points must be in increasing time order");
+    }
+    if (r.ok() && std::fabs(sp.pose[4]) >= 80.0 * kDeg) {
+      r.fail(sps[i]->get("pose"), pre + ".pose", "pitch must stay within +-80 deg (Euler singularity at 90)");
+    }
+    s.setpoints.push_back(sp);
+  }
+  if (!r.ok()) {
+    error = r.error();
+    return false;
+  }
+  out = std::move(s);
+  return true;
+}
+
+ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt) {
+  ScenarioResult res;
+  const auto& veh = spec.vehicle;
+  const std::size_t p = veh.thrusters.size();
+
+  // The simulated vehicle.
+  core::VehicleParams<double> plant_params = veh.params;
+  plant_params.mass_kg *= spec.plant_mass_scale;
+  plant_params.weight_n *= spec.plant_mass_scale;
+  std::vector<PlantThruster> pts;
+  std::vector<core::ThrustCurve<double>> curves;
+  Alloc::ConfigMatrix b = Alloc::ConfigMatrix::Zero();
+  Alloc::Thrusts f_min = Alloc::Thrusts::Constant(-1.0), f_max = Alloc::Thrusts::Constant(1.0);
+  for (std::size_t j = 0; j < p; ++j) {
+    const auto& t = veh.thrusters[j];
+    PlantThruster pt;
+    pt.column = core::thruster_column<double>(Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]),
+                                              Eigen::Vector3d(t.direction[0], t.direction[1], t.direction[2]));
+    pt.curve.deadband = t.deadband;
+    pt.curve.max_forward_n = t.max_forward_n;
+    pt.curve.max_reverse_n = t.max_reverse_n;
+    pt.time_constant_s = t.time_constant_s * spec.thruster_time_constant_scale[j];
+    curves.push_back(pt.curve);
+    b.col(static_cast<int>(j)) = pt.column;
+    f_min(static_cast<int>(j)) = -t.max_reverse_n;
+    f_max(static_cast<int>(j)) = t.max_forward_n;
+    pts.push_back(pt);
+  }
+  VehiclePlant plant(plant_params, pts);
+  Eigen::Matrix<double, 6, 1> eta0;
+  for (int i = 0; i < 6; ++i) eta0(i) = spec.initial_pose[static_cast<std::size_t>(i)];
+  plant.set_state(eta0, Eigen::Matrix<double, 6, 1>::Zero());
+
+  // The controller's side: allocation, initial estimate, gains.
+  // Allocation over every DOF the thrusters can produce: an uncontrolled DOF is commanded
+  // zero (its moment is balanced, not left free); only a layout that cannot produce it
+  // (rank-deficient) falls back to the controlled DOFs alone.
+  Alloc alloc;
+  auto aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, Alloc::Thrusts::Ones(), 0x3FU);
+  if (aerr == core::AllocationError::kRankDeficient) {
+    aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, Alloc::Thrusts::Ones(), spec.dof_mask);
+  }
+  if (aerr != core::AllocationError::kOk) {
+    res.summary.failure = std::string("thruster allocation: ") + core::to_string(aerr);
+    return res;
+  }
+  core::VehicleParams<double> est = spec.estimate.params;
+  est.mass_kg *= spec.est_mass_scale;
+  est.weight_n *= spec.est_mass_scale;
+  est.added_mass *= spec.est_added_mass_scale;
+  est.linear_damping *= spec.est_damping_scale;
+  est.quadratic_damping *= spec.est_damping_scale;
+  Controller::Config cfg;
+  for (int i = 0; i < 6; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    cfg.omega0_rad_s(i) = spec.omega0[k];
+    cfg.zeta(i) = spec.zeta[k];
+    cfg.lambda_rad_s(i) = spec.lambda[k];
+    cfg.rmd_t_m_s(i) = spec.rmd_t_m_s;
+    cfg.rmd_t_n_s(i) = spec.rmd_t_n_s;
+  }
+  for (int j = 0; j < Model::kParams; ++j) cfg.gamma_inv(j) = spec.gamma_inv[static_cast<std::size_t>(j)];
+  cfg.theta0 = Model::theta_of(est);
+  cfg.controlled_mask = spec.dof_mask;
+  cfg.rmd_enabled = opt.rmd.value_or(spec.rmd);
+  cfg.rma_enabled = opt.rma.value_or(spec.rma);
+  cfg.normalize = spec.normalize;
+  cfg.dt_nominal_s = spec.dt_s;
+  cfg.projection_enabled = spec.projection;
+  // Projection bounds: inertia within [1/4, 4] of the initial estimate, damping within
+  // [0, 4 x estimate + 50], net weight within +-200 N, restoring moments within +-20 N m.
+  for (int j = 0; j < 6; ++j) {
+    cfg.theta_min(j) = 0.25 * cfg.theta0(j);
+    cfg.theta_max(j) = 4.0 * cfg.theta0(j);
+  }
+  for (int j = 6; j < 18; ++j) {
+    cfg.theta_min(j) = 0.0;
+    cfg.theta_max(j) = 4.0 * cfg.theta0(j) + 50.0;
+  }
+  cfg.theta_min(18) = -200.0;
+  cfg.theta_max(18) = 200.0;
+  for (int j = 19; j < 22; ++j) {
+    cfg.theta_min(j) = -20.0;
+    cfg.theta_max(j) = 20.0;
+  }
+  Controller ctrl(Model{}, core::AllocationSaturation<double, 8>(&alloc));
+  if (const auto cerr = ctrl.configure(cfg); cerr != core::ConfigError::kOk) {
+    res.summary.failure = std::string("controller configuration: ") + core::to_string(cerr);
+    return res;
+  }
+  const auto theta_true = Model::theta_of(plant_params);
+  for (int j = 0; j < Model::kParams; ++j) res.theta_true[static_cast<std::size_t>(j)] = theta_true(j);
+
+  hal::sim::SimClock clock;
+  hal::sim::SimVehicleSensor sensor(plant, clock);
+  hal::sim::SimThrusterBank bank(plant, curves);
+  Io io(alloc);
+  hal::ControlCycle<Controller, Io> cycle(ctrl, io, sensor, bank, 3);
+
+  // Columns.
+  auto& cols = res.columns;
+  cols.push_back("t");
+  const char* eta_names[6] = {"x", "y", "z", "phi", "theta", "psi"};
+  const char* nu_names[6] = {"u", "v", "w", "p", "q", "r"};
+  const char* w_names[6] = {"X", "Y", "Z", "K", "M", "N"};
+  for (auto n : eta_names) cols.emplace_back(n);
+  for (auto n : eta_names) cols.push_back(std::string(n) + "_d");
+  for (auto n : nu_names) cols.emplace_back(n);
+  for (auto n : w_names) cols.push_back(std::string("tau_c_") + n);
+  for (auto n : w_names) cols.push_back(std::string("tau_") + n);
+  for (std::size_t j = 0; j < p; ++j) cols.push_back("f_c_" + std::to_string(j + 1));
+  for (std::size_t j = 0; j < p; ++j) cols.push_back("f_" + std::to_string(j + 1));
+  const char* groups[3] = {"M", "DL", "DQ"};
+  for (auto g : groups) {
+    for (int i = 1; i <= 6; ++i) cols.push_back(std::string("th_") + g + std::to_string(i) + std::to_string(i));
+  }
+  cols.emplace_back("th_WmB");
+  cols.emplace_back("th_BGx");
+  cols.emplace_back("th_BGy");
+  cols.emplace_back("th_BGz");
+  for (auto n : w_names) cols.push_back(std::string("f_a_") + n);
+  cols.emplace_back("desat");
+
+  const auto steps = static_cast<long>(std::llround(spec.duration_s / spec.dt_s));
+  const auto dt_ns = static_cast<std::int64_t>(std::llround(spec.dt_s * 1e9));
+  res.rows.reserve(static_cast<std::size_t>(steps));
+  std::array<double, 6> sum_e2{};
+  long saturated = 0;
+  std::size_t next_sp = 0;
+  Controller::Reference ref;
+  for (int i = 0; i < 6; ++i) ref.r(i) = spec.initial_pose[static_cast<std::size_t>(i)];
+  long k = 0;
+  for (; k < steps; ++k) {
+    const double t = static_cast<double>(k) * spec.dt_s;
+    while (next_sp < spec.setpoints.size() && spec.setpoints[next_sp].t_s <= t + 1e-9) {
+      for (int i = 0; i < 6; ++i) ref.r(i) = spec.setpoints[next_sp].pose[static_cast<std::size_t>(i)];
+      ++next_sp;
+    }
+    const auto theta = ctrl.theta_hat();
+    const auto rep = cycle.run_once(ref, spec.dt_s);
+    if (!rep.controlled) {
+      res.summary.failure = "the controller refused a step at t = " + std::to_string(t) + " s (fault bits " +
+                            std::to_string(rep.faults.bits()) + ")";
+      break;
+    }
+    std::vector<double> row;
+    row.reserve(cols.size());
+    row.push_back(t);
+    double psi = plant.eta()(5);
+    for (int i = 0; i < 6; ++i) row.push_back(i == 5 ? psi : plant.eta()(i));
+    for (int i = 0; i < 6; ++i) row.push_back(ctrl.x_d()(i));
+    for (int i = 0; i < 6; ++i) row.push_back(plant.nu()(i));
+    // Commanded wrench: what the allocation asked of the thrusters (after desaturation).
+    Alloc::Thrusts fc = Alloc::Thrusts::Zero();
+    for (std::size_t j = 0; j < p; ++j) fc(static_cast<int>(j)) = bank.last_setpoints().thrust[j];
+    const auto tau_c = alloc.wrench(fc);
+    for (int i = 0; i < 6; ++i) row.push_back(tau_c(i));
+    const auto tau = plant.wrench();
+    for (int i = 0; i < 6; ++i) row.push_back(tau(i));
+    for (std::size_t j = 0; j < p; ++j) row.push_back(fc(static_cast<int>(j)));
+    for (std::size_t j = 0; j < p; ++j) row.push_back(plant.thrust(j));
+    for (int j = 0; j < Model::kParams; ++j) row.push_back(theta(j));
+    for (int i = 0; i < 6; ++i) row.push_back(ctrl.f_a()(i));
+    row.push_back(io.last_scale());
+    for (int i = 0; i < 6; ++i) {
+      // Controlled DOF: tracking error against the reference model. Uncontrolled DOF (its
+      // reference model follows the measurement): excursion from the initial pose.
+      const bool controlled = ((spec.dof_mask >> i) & 1U) != 0U;
+      const double e = plant.eta()(i) - (controlled ? ctrl.x_d()(i) : eta0(i));
+      const auto ki = static_cast<std::size_t>(i);
+      sum_e2[ki] += e * e;
+      res.summary.max_error[ki] = std::max(res.summary.max_error[ki], std::fabs(e));
+    }
+    if (io.last_scale() < 1.0) ++saturated;
+    res.rows.push_back(std::move(row));
+    plant.advance(spec.dt_s, spec.substeps);
+    clock.advance_ns(dt_ns);
+    if (plant.singular()) {
+      res.summary.failure = "the simulated vehicle reached pitch +-90 deg at t = " + std::to_string(t) + " s";
+      break;
+    }
+    if (!plant.eta().allFinite() || !plant.nu().allFinite()) {
+      res.summary.failure = "the simulation diverged at t = " + std::to_string(t) + " s";
+      break;
+    }
+  }
+  const double n = static_cast<double>(k > 0 ? k : 1);
+  for (std::size_t i = 0; i < 6; ++i) res.summary.rms_error[i] = std::sqrt(sum_e2[i] / n);
+  res.summary.saturated_share = static_cast<double>(saturated) / n;
+  res.summary.completed = res.summary.failure.empty();
+  for (int j = 0; j < Model::kParams; ++j) res.theta_final[static_cast<std::size_t>(j)] = ctrl.theta_hat()(j);
+  return res;
+}
+
+std::string write_scenario_csv(const std::string& path, const ScenarioResult& r) {
+  AtomicFile f(path);
+  if (!f.ok()) return f.error();
+  for (std::size_t i = 0; i < r.columns.size(); ++i) {
+    std::fprintf(f.get(), "%s%s", i ? "," : "", r.columns[i].c_str());
+  }
+  std::fprintf(f.get(), "\n");
+  for (const auto& row : r.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) std::fprintf(f.get(), i ? ",%.9g" : "%.2f", row[i]);
+    std::fprintf(f.get(), "\n");
+  }
+  return f.commit();
+}
+
+}  // namespace rov::sim

@@ -1,0 +1,169 @@
+// Vehicle and scenario files: the shipped ones load; a broken one gives one error line that
+// names the file, the line and the key.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "rov/config/vehicle.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+const std::string kVehicle = std::string(ROV_SOURCE_DIR) + "/sim_host/vehicles/bluerov2_heavy.toml";
+const std::string kScenarios = std::string(ROV_SOURCE_DIR) + "/sim_host/scenarios";
+
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/rov_cfg_XXXXXX";
+    path_ = mkdtemp(tmpl);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = path_ + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::string read(const std::string& p) {
+  std::ifstream f(p);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto i = s.find(from);
+  EXPECT_NE(i, std::string::npos) << "fixture text not found: " << from;
+  if (i != std::string::npos) s.replace(i, from.size(), to);
+  return s;
+}
+
+TEST(VehicleFile, ShippedHeavyLoadsWithTheSheetsNumbers) {
+  rov::config::VehicleDescription v;
+  std::string err;
+  ASSERT_TRUE(rov::config::load_vehicle(kVehicle, v, err)) << err;
+  EXPECT_EQ(v.thrusters.size(), 8U);
+  EXPECT_DOUBLE_EQ(v.params.mass_kg, 13.5);
+  EXPECT_NEAR(v.params.weight_n, 132.57, 0.01);    // 13.5 x 9.82
+  EXPECT_NEAR(v.params.buoyancy_n, 131.59, 0.01);  // 1000 x 9.82 x 0.0134
+  EXPECT_DOUBLE_EQ(v.thrusters[0].max_forward_n, 51.4);
+  EXPECT_DOUBLE_EQ(v.thrusters[7].max_reverse_n, 39.9);
+  EXPECT_DOUBLE_EQ(v.thrusters[3].deadband, 0.07);
+  EXPECT_EQ(v.thrusters[5].esc_index, 5);
+}
+
+struct BadCase {
+  const char* what;
+  const char* from;
+  const char* to;
+  const char* key;  // expected key in the message
+  const char* says;
+};
+
+class BrokenVehicle : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BrokenVehicle, NamesFileLineAndKey) {
+  const BadCase c = GetParam();
+  TempDir d;
+  const std::string text = replace(read(kVehicle), c.from, c.to);
+  const std::string p = d.write("v.toml", text);
+  // Line of the changed text in the broken file.
+  const auto pos = text.find(c.to);
+  const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n');
+  rov::config::VehicleDescription v;
+  std::string err;
+  ASSERT_FALSE(rov::config::load_vehicle(p, v, err)) << c.what;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << "one line: " << err;
+  EXPECT_EQ(err.rfind(p + ":" + std::to_string(line) + ": ", 0), 0U) << c.what << ": " << err;
+  EXPECT_NE(err.find(c.key), std::string::npos) << err;
+  EXPECT_NE(err.find(c.says), std::string::npos) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BrokenVehicle,
+    ::testing::Values(BadCase{"negative mass", "mass_kg = 13.5", "mass_kg = -13.5", "vehicle.mass_kg", "out of range"},
+                      BadCase{"string for number", "mass_kg = 13.5", "mass_kg = \"heavy\"", "vehicle.mass_kg",
+                              "must be a number"},
+                      BadCase{"short array", "inertia_kg_m2 = [0.26, 0.23, 0.37]", "inertia_kg_m2 = [0.26, 0.23]",
+                              "vehicle.inertia_kg_m2", "array of 3"},
+                      BadCase{"typo key", "displaced_volume_m3 = 0.0134", "displaced_volme_m3 = 0.0134",
+                              "vehicle.displaced_volme_m3", "unknown key"},
+                      BadCase{"not a unit vector", "direction = [0.0, 0.0, -1.0]\nesc_index = 5",
+                              "direction = [0.0, 0.0, -2.0]\nesc_index = 5", "thruster[5].direction", "out of range"},
+                      BadCase{"duplicate esc", "esc_index = 7", "esc_index = 6  # duplicate", "thruster[7].esc_index",
+                              "already used"},
+                      BadCase{"syntax", "mass_kg = 13.5", "mass_kg = = 13.5", "syntax error", ""},
+                      BadCase{"nan", "mass_kg = 13.5", "mass_kg = nan", "vehicle.mass_kg", "out of range"}));
+
+TEST(VehicleFile, MissingFileIsOneLine) {
+  rov::config::VehicleDescription v;
+  std::string err;
+  EXPECT_FALSE(rov::config::load_vehicle("/nonexistent/v.toml", v, err));
+  EXPECT_EQ(err, "/nonexistent/v.toml: cannot read: no such file");
+}
+
+TEST(ScenarioFile, ShippedScenariosLoad) {
+  for (const char* n : {"lawnmower", "attitude_6dof", "lawnmower_degraded"}) {
+    rov::sim::ScenarioSpec s;
+    std::string err;
+    ASSERT_TRUE(rov::sim::load_scenario(kScenarios + "/" + n + ".toml", s, err)) << err;
+    EXPECT_EQ(s.name, n);
+    EXPECT_GE(s.setpoints.size(), 5U);
+  }
+}
+
+class BrokenScenario : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BrokenScenario, NamesFileLineAndKey) {
+  const BadCase c = GetParam();
+  TempDir d;
+  std::string text = replace(read(kScenarios + "/lawnmower.toml"), "../vehicles/bluerov2_heavy.toml", kVehicle);
+  text = replace(text, c.from, c.to);
+  const std::string p = d.write("s.toml", text);
+  const auto pos = text.find(c.to);
+  const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n');
+  rov::sim::ScenarioSpec s;
+  std::string err;
+  ASSERT_FALSE(rov::sim::load_scenario(p, s, err)) << c.what;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  EXPECT_EQ(err.rfind(p + ":" + std::to_string(line) + ": ", 0), 0U) << c.what << ": " << err;
+  EXPECT_NE(err.find(c.key), std::string::npos) << err;
+  EXPECT_NE(err.find(c.says), std::string::npos) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BrokenScenario,
+    ::testing::Values(BadCase{"unknown dof", "dofs = [\"x\", \"y\", \"z\", \"roll\", \"pitch\", \"yaw\"]",
+                              "dofs = [\"x\", \"y\", \"heave\"]", "controller.dofs", "unknown DOF 'heave'"},
+                      BadCase{"time order", "t_s = 35.0", "t_s = 2.0", "setpoint[2].t_s", "increasing time"},
+                      BadCase{"pitch singular", "pose = [5.0, 0.0, 1.0, 0.0, 0.0, 90.0]",
+                              "pose = [5.0, 0.0, 1.0, 0.0, 89.0, 90.0]", "setpoint[2].pose", "pitch"},
+                      BadCase{"gamma negative", "net_weight = 1000.0", "net_weight = -1.0",
+                              "controller.gamma_inv.net_weight", "out of range"},
+                      BadCase{"bad duration", "duration_s = 200.0", "duration_s = 0", "scenario.duration_s",
+                              "out of range"},
+                      BadCase{"wrong type", "rma = true", "rma = 1", "controller.rma", "true or false"}));
+
+TEST(ScenarioFile, BrokenVehicleReferenceNamesBothFiles) {
+  TempDir d;
+  const std::string bad_vehicle = d.write("v.toml", replace(read(kVehicle), "mass_kg = 13.5", "mass_kg = 0"));
+  const std::string text =
+      replace(read(kScenarios + "/lawnmower.toml"), "../vehicles/bluerov2_heavy.toml", bad_vehicle);
+  const std::string p = d.write("s.toml", text);
+  rov::sim::ScenarioSpec s;
+  std::string err;
+  ASSERT_FALSE(rov::sim::load_scenario(p, s, err));
+  EXPECT_NE(err.find(p + ":"), std::string::npos) << err;
+  EXPECT_NE(err.find(bad_vehicle + ":"), std::string::npos) << err;
+  EXPECT_NE(err.find("vehicle.mass_kg"), std::string::npos) << err;
+}
+
+}  // namespace
