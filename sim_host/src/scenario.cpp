@@ -175,6 +175,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   std::vector<core::ThrustCurve<double>> curves;
   Alloc::ConfigMatrix b = Alloc::ConfigMatrix::Zero();
   Alloc::Thrusts f_min = Alloc::Thrusts::Constant(-1.0), f_max = Alloc::Thrusts::Constant(1.0);
+  Alloc::Thrusts weights = Alloc::Thrusts::Ones();
   for (std::size_t j = 0; j < p; ++j) {
     const auto& t = veh.thrusters[j];
     PlantThruster pt;
@@ -188,6 +189,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     b.col(static_cast<int>(j)) = pt.column;
     f_min(static_cast<int>(j)) = -t.max_reverse_n;
     f_max(static_cast<int>(j)) = t.max_forward_n;
+    weights(static_cast<int>(j)) = t.allocation_weight;
     pts.push_back(pt);
   }
   VehiclePlant plant(plant_params, pts);
@@ -200,9 +202,9 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   // zero (its moment is balanced, not left free); only a layout that cannot produce it
   // (rank-deficient) falls back to the controlled DOFs alone.
   Alloc alloc;
-  auto aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, Alloc::Thrusts::Ones(), 0x3FU);
+  auto aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, weights, 0x3FU);
   if (aerr == core::AllocationError::kRankDeficient) {
-    aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, Alloc::Thrusts::Ones(), spec.dof_mask);
+    aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, weights, spec.dof_mask);
   }
   if (aerr != core::AllocationError::kOk) {
     res.summary.failure = std::string("thruster allocation: ") + core::to_string(aerr);

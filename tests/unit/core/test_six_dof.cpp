@@ -189,6 +189,24 @@ TEST(Allocation, PseudoInverseIsARightInverseForAFullRankLayout) {
   EXPECT_LT((a.b() * a.pinv() - Mat6::Identity()).norm(), 1e-10);
 }
 
+TEST(Allocation, WeightsShiftEffortAndKeepTheRightInverse) {
+  Alloc even, weighted;
+  Alloc::Thrusts w = Alloc::Thrusts::Ones();
+  w(0) = 10.0;  // T1 expensive
+  ASSERT_EQ(even.configure(heavy_b(), 8, Alloc::Thrusts::Constant(-39.9), Alloc::Thrusts::Constant(51.4),
+                           Alloc::Thrusts::Ones(), 0x3F),
+            rov::core::AllocationError::kOk);
+  ASSERT_EQ(weighted.configure(heavy_b(), 8, Alloc::Thrusts::Constant(-39.9), Alloc::Thrusts::Constant(51.4), w, 0x3F),
+            rov::core::AllocationError::kOk);
+  EXPECT_LT((weighted.b() * weighted.pinv() - Mat6::Identity()).norm(), 1e-10);
+  Vec6 tau;
+  tau << 10, 5, 0, 0, 0, 1;
+  const Alloc::Thrusts fe = even.pinv() * tau, fw = weighted.pinv() * tau;
+  EXPECT_LT(std::fabs(fw(0)), 0.5 * std::fabs(fe(0)));
+  // The weighted solution minimizes f^T W f among exact solutions: it costs less than the even one.
+  EXPECT_LE(fw.dot(w.asDiagonal() * fw), fe.dot(w.asDiagonal() * fe) + 1e-12);
+}
+
 TEST(Allocation, FourDofMaskAllocatesOnlyControlledDofs) {
   Alloc a;
   const std::uint32_t mask = 0b100111;  // surge, sway, heave, yaw

@@ -19,6 +19,7 @@ struct ThrusterSpec {
   double deadband = 0.0;               ///< normalized half-width (deadband_us / 400)
   double time_constant_s = 0.0;        ///< first-order lag of the thrust
   int esc_index = 0;                   ///< index in DroneCAN RawCommand
+  double allocation_weight = 1.0;      ///< W_jj of the weighted pseudo-inverse (larger: used less)
 };
 
 struct VehicleDescription {
