@@ -1,6 +1,6 @@
 # Configuration files (TOML via toml++, header-only, exceptions off): vehicle descriptions
 # now, the firmware configuration later. Start-up code only.
-add_library(rov_config STATIC src/toml_reader.cpp src/vehicle.cpp)
+add_library(rov_config STATIC src/toml_reader.cpp src/vehicle.cpp src/six_dof.cpp)
 target_include_directories(rov_config PUBLIC include)
 target_link_libraries(rov_config PUBLIC rov_core PRIVATE rov_warnings)
 # Header-only with exceptions off: parse errors come back as values. (The Debian

@@ -186,7 +186,7 @@ int run_scenario(const Options& o, const rov::sim::ScenarioSpec& spec) {
     const double k = i >= 3 ? 180.0 / M_PI : 1.0;
     const auto u = static_cast<std::size_t>(i);
     std::printf("%-12s %12.4f %12.4f%s\n", names[i], s.rms_error[u] * k, s.max_error[u] * k,
-                ((spec.dof_mask >> i) & 1U) != 0U ? "" : "  (not controlled: excursion from start)");
+                ((spec.controller.dof_mask >> i) & 1U) != 0U ? "" : "  (not controlled: excursion from start)");
   }
   const char* est_names[3] = {"M_11 [kg]", "M_66 [kg m2]", "W - B [N]"};
   const std::size_t est_idx[3] = {0, 5, 18};

@@ -19,17 +19,11 @@ namespace rov::sim {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr const char* kDofNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
 
 using Model = core::FossenRegressorModel<double>;
 using Alloc = core::ThrusterAllocator<double, 8>;
-using Controller = core::MracController<Model, core::AllocationSaturation<double, 8>>;
+using Controller = config::SixDofController;
 using Io = hal::SixDofIo<Controller, 8>;
-
-template <std::size_t N>
-void copy_to(const std::vector<double>& v, std::array<double, N>& a, double scale = 1.0) {
-  for (std::size_t i = 0; i < N && i < v.size(); ++i) a[i] = v[i] * scale;
-}
 
 std::array<double, 6> pose_from(const std::vector<double>& v) {
   std::array<double, 6> p{};
@@ -75,69 +69,8 @@ bool load_scenario(const std::string& path, ScenarioSpec& out, std::string& erro
         r.numbers(*p, "plant", "thruster_time_constant_scale", n_thr, std::vector<double>(n_thr, 1.0), 0.0, 100.0);
     s.initial_pose = pose_from(r.numbers(*p, "plant", "initial_pose", 6, std::vector<double>(6, 0.0), -1e4, 1e4));
   }
-  const toml::table* c = r.ok() ? r.table(root, "", "controller", true) : nullptr;
-  std::string estimate_ref = vehicle_ref;
-  if (c != nullptr) {
-    r.only_keys(*c, "controller",
-                {"dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s", "rma", "normalize",
-                 "projection", "gamma_inv", "initial_estimate"});
-    const auto dofs = r.strings(*c, "controller", "dofs", std::nullopt);
-    s.dof_mask = 0;
-    for (const auto& d : dofs) {
-      bool found = false;
-      for (std::uint32_t i = 0; i < 6; ++i) {
-        if (d == kDofNames[i]) {
-          s.dof_mask |= 1U << i;
-          found = true;
-        }
-      }
-      if (!found && r.ok()) {
-        r.fail(c->get("dofs"), "controller.dofs", "unknown DOF '" + d + "' (x, y, z, roll, pitch, yaw)");
-      }
-    }
-    if (r.ok() && s.dof_mask == 0) r.fail(c->get("dofs"), "controller.dofs", "no DOF to control");
-    copy_to(r.numbers(*c, "controller", "omega0_rad_s", 6, std::nullopt, 1e-3, 100.0), s.omega0);
-    copy_to(r.numbers(*c, "controller", "zeta", 6, std::vector<double>(6, 1.0), 0.05, 10.0), s.zeta);
-    copy_to(r.numbers(*c, "controller", "lambda_rad_s", 6, std::nullopt, 1e-3, 100.0), s.lambda);
-    s.rmd = r.boolean(*c, "controller", "rmd", false);
-    s.rmd_t_m_s = r.number(*c, "controller", "rmd_t_m_s", 0.15, 0.0, 10.0);
-    s.rmd_t_n_s = r.number(*c, "controller", "rmd_t_n_s", 0.05, 1e-3, 10.0);
-    s.rma = r.boolean(*c, "controller", "rma", false);
-    s.normalize = r.boolean(*c, "controller", "normalize", true);
-    s.projection = r.boolean(*c, "controller", "projection", false);
-    if (const toml::table* g = r.table(*c, "controller", "gamma_inv", true)) {
-      const std::string pre = "controller.gamma_inv";
-      r.only_keys(*g, pre, {"mass", "linear_damping", "quadratic_damping", "net_weight", "restoring_moment"});
-      const auto m = r.numbers(*g, pre, "mass", 6, std::nullopt, 0.0, 1e9);
-      const auto dl = r.numbers(*g, pre, "linear_damping", 6, std::nullopt, 0.0, 1e9);
-      const auto dq = r.numbers(*g, pre, "quadratic_damping", 6, std::nullopt, 0.0, 1e9);
-      const double nw = r.number(*g, pre, "net_weight", std::nullopt, 0.0, 1e9);
-      const auto rm = r.numbers(*g, pre, "restoring_moment", 3, std::nullopt, 0.0, 1e9);
-      for (std::size_t i = 0; i < 6; ++i) {
-        s.gamma_inv[i] = m[i];
-        s.gamma_inv[6 + i] = dl[i];
-        s.gamma_inv[12 + i] = dq[i];
-      }
-      s.gamma_inv[18] = nw;
-      for (std::size_t i = 0; i < 3; ++i) s.gamma_inv[19 + i] = rm[i];
-    }
-    if (const toml::table* e = r.table(*c, "controller", "initial_estimate", false)) {
-      const std::string pre = "controller.initial_estimate";
-      r.only_keys(*e, pre, {"vehicle", "mass_scale", "added_mass_scale", "damping_scale"});
-      estimate_ref = r.string(*e, pre, "vehicle", vehicle_ref);
-      s.est_mass_scale = r.number(*e, pre, "mass_scale", 1.0, 0.05, 20.0);
-      s.est_added_mass_scale = r.number(*e, pre, "added_mass_scale", 1.0, 0.0, 20.0);
-      s.est_damping_scale = r.number(*e, pre, "damping_scale", 1.0, 0.0, 20.0);
-      if (r.ok()) {
-        std::string verr;
-        if (!config::load_vehicle(config::resolve_relative(path, estimate_ref), s.estimate, verr)) {
-          r.fail(e->get("vehicle") != nullptr ? e->get("vehicle") : e, pre + ".vehicle",
-                 "in the vehicle file: " + verr);
-        }
-      }
-    } else {
-      s.estimate = s.vehicle;
-    }
+  if (const toml::table* c = r.ok() ? r.table(root, "", "controller", true) : nullptr) {
+    config::read_controller(r, *c, "controller", path, s.vehicle, s.controller);
   }
   const auto sps = r.ok() ? r.tables(root, "", "setpoint", true) : std::vector<const toml::table*>{};
   for (std::size_t i = 0; i < sps.size() && r.ok(); ++i) {
@@ -173,23 +106,14 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   plant_params.weight_n *= spec.plant_mass_scale;
   std::vector<PlantThruster> pts;
   std::vector<core::ThrustCurve<double>> curves;
-  Alloc::ConfigMatrix b = Alloc::ConfigMatrix::Zero();
-  Alloc::Thrusts f_min = Alloc::Thrusts::Constant(-1.0), f_max = Alloc::Thrusts::Constant(1.0);
-  Alloc::Thrusts weights = Alloc::Thrusts::Ones();
   for (std::size_t j = 0; j < p; ++j) {
     const auto& t = veh.thrusters[j];
     PlantThruster pt;
     pt.column = core::thruster_column<double>(Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]),
                                               Eigen::Vector3d(t.direction[0], t.direction[1], t.direction[2]));
-    pt.curve.deadband = t.deadband;
-    pt.curve.max_forward_n = t.max_forward_n;
-    pt.curve.max_reverse_n = t.max_reverse_n;
+    pt.curve = config::thrust_curve(t);
     pt.time_constant_s = t.time_constant_s * spec.thruster_time_constant_scale[j];
     curves.push_back(pt.curve);
-    b.col(static_cast<int>(j)) = pt.column;
-    f_min(static_cast<int>(j)) = -t.max_reverse_n;
-    f_max(static_cast<int>(j)) = t.max_forward_n;
-    weights(static_cast<int>(j)) = t.allocation_weight;
     pts.push_back(pt);
   }
   VehiclePlant plant(plant_params, pts);
@@ -198,57 +122,20 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   plant.set_state(eta0, Eigen::Matrix<double, 6, 1>::Zero());
 
   // The controller's side: allocation, initial estimate, gains.
-  // Allocation over every DOF the thrusters can produce: an uncontrolled DOF is commanded
-  // zero (its moment is balanced, not left free); only a layout that cannot produce it
-  // (rank-deficient) falls back to the controlled DOFs alone.
+  // The controller's side: allocation over every DOF the thrusters can produce (an
+  // uncontrolled DOF is commanded zero, its moment balanced rather than left free), the
+  // initial estimate and the gains.
+  const auto& cs = spec.controller;
   Alloc alloc;
-  auto aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, weights, 0x3FU);
-  if (aerr == core::AllocationError::kRankDeficient) {
-    aerr = alloc.configure(b, static_cast<int>(p), f_min, f_max, weights, spec.dof_mask);
-  }
+  const auto aerr = config::make_allocator(veh, cs.dof_mask, 0U, alloc);
   if (aerr != core::AllocationError::kOk) {
     res.summary.failure = std::string("thruster allocation: ") + core::to_string(aerr);
     return res;
   }
-  core::VehicleParams<double> est = spec.estimate.params;
-  est.mass_kg *= spec.est_mass_scale;
-  est.weight_n *= spec.est_mass_scale;
-  est.added_mass *= spec.est_added_mass_scale;
-  est.linear_damping *= spec.est_damping_scale;
-  est.quadratic_damping *= spec.est_damping_scale;
-  Controller::Config cfg;
-  for (int i = 0; i < 6; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    cfg.omega0_rad_s(i) = spec.omega0[k];
-    cfg.zeta(i) = spec.zeta[k];
-    cfg.lambda_rad_s(i) = spec.lambda[k];
-    cfg.rmd_t_m_s(i) = spec.rmd_t_m_s;
-    cfg.rmd_t_n_s(i) = spec.rmd_t_n_s;
-  }
-  for (int j = 0; j < Model::kParams; ++j) cfg.gamma_inv(j) = spec.gamma_inv[static_cast<std::size_t>(j)];
-  cfg.theta0 = Model::theta_of(est);
-  cfg.controlled_mask = spec.dof_mask;
-  cfg.rmd_enabled = opt.rmd.value_or(spec.rmd);
-  cfg.rma_enabled = opt.rma.value_or(spec.rma);
-  cfg.normalize = spec.normalize;
-  cfg.dt_nominal_s = spec.dt_s;
-  cfg.projection_enabled = spec.projection;
-  // Projection bounds: inertia within [1/4, 4] of the initial estimate, damping within
-  // [0, 4 x estimate + 50], net weight within +-200 N, restoring moments within +-20 N m.
-  for (int j = 0; j < 6; ++j) {
-    cfg.theta_min(j) = 0.25 * cfg.theta0(j);
-    cfg.theta_max(j) = 4.0 * cfg.theta0(j);
-  }
-  for (int j = 6; j < 18; ++j) {
-    cfg.theta_min(j) = 0.0;
-    cfg.theta_max(j) = 4.0 * cfg.theta0(j) + 50.0;
-  }
-  cfg.theta_min(18) = -200.0;
-  cfg.theta_max(18) = 200.0;
-  for (int j = 19; j < 22; ++j) {
-    cfg.theta_min(j) = -20.0;
-    cfg.theta_max(j) = 20.0;
-  }
+  auto settings = cs;
+  settings.rmd = opt.rmd.value_or(cs.rmd);
+  settings.rma = opt.rma.value_or(cs.rma);
+  const Controller::Config cfg = config::make_controller_config(settings, spec.dt_s);
   Controller ctrl(Model{}, core::AllocationSaturation<double, 8>(&alloc));
   if (const auto cerr = ctrl.configure(cfg); cerr != core::ConfigError::kOk) {
     res.summary.failure = std::string("controller configuration: ") + core::to_string(cerr);
@@ -331,7 +218,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     for (int i = 0; i < 6; ++i) {
       // Controlled DOF: tracking error against the reference model. Uncontrolled DOF (its
       // reference model follows the measurement): excursion from the initial pose.
-      const bool controlled = ((spec.dof_mask >> i) & 1U) != 0U;
+      const bool controlled = ((cs.dof_mask >> i) & 1U) != 0U;
       const double e = plant.eta()(i) - (controlled ? ctrl.x_d()(i) : eta0(i));
       const auto ki = static_cast<std::size_t>(i);
       sum_e2[ki] += e * e;

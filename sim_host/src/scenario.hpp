@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rov/config/six_dof.hpp"
 #include "rov/config/vehicle.hpp"
 
 namespace rov::sim {
@@ -21,8 +22,7 @@ struct Setpoint {
 struct ScenarioSpec {
   std::string file;
   std::string name;
-  rov::config::VehicleDescription vehicle;   ///< the simulated vehicle (before modifications)
-  rov::config::VehicleDescription estimate;  ///< source of the controller's initial estimate
+  rov::config::VehicleDescription vehicle;  ///< the simulated vehicle (before modifications)
   double duration_s = 60.0;
   double dt_s = 0.02;
   int substeps = 10;
@@ -30,14 +30,7 @@ struct ScenarioSpec {
   double plant_mass_scale = 1.0;  ///< rigid-body mass and weight
   std::vector<double> thruster_time_constant_scale;
   std::array<double, 6> initial_pose{};
-  // [controller]
-  std::uint32_t dof_mask = 0x3F;
-  std::array<double, 6> omega0{}, zeta{}, lambda{};
-  bool rmd = false, rma = false, normalize = true, projection = false;
-  double rmd_t_m_s = 0.15, rmd_t_n_s = 0.05;
-  std::array<double, 22> gamma_inv{};
-  // [controller.initial_estimate]: scales applied to the estimate vehicle's parameters
-  double est_mass_scale = 1.0, est_added_mass_scale = 1.0, est_damping_scale = 1.0;
+  rov::config::ControllerSettings controller;  ///< [controller]
   std::vector<Setpoint> setpoints;
 };
 

@@ -67,7 +67,7 @@ TEST(Scenarios, RmaActsWhenTheThrustersSaturate) {
   // The lawn-mower with faster reference models saturates the thrusters; RMA then lowers
   // f_a and the allocation desaturates less often than without it.
   auto spec = load("lawnmower");
-  for (int i = 0; i < 3; ++i) spec.omega0[static_cast<std::size_t>(i)] = 1.0;
+  for (int i = 0; i < 3; ++i) spec.controller.omega0[static_cast<std::size_t>(i)] = 1.0;
   rov::sim::ScenarioOptions with, without;
   with.rma = true;
   without.rma = false;

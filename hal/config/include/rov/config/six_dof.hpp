@@ -1,0 +1,65 @@
+// The 6-DOF controller and thruster allocation as configured by a file: the [controller]
+// table shared by scenarios and the firmware configuration, and builders that turn a
+// vehicle description and those settings into the core objects.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "rov/config/vehicle.hpp"
+#include "rov/core/allocation.hpp"
+#include "rov/core/fossen_regressor.hpp"
+#include "rov/core/mrac.hpp"
+#include "rov/core/thrust_curve.hpp"
+
+namespace toml {
+inline namespace v3 {
+class table;
+}
+}  // namespace toml
+
+namespace rov::config {
+
+class TomlReader;
+
+using SixDofModel = rov::core::FossenRegressorModel<double>;
+using SixDofAllocator = rov::core::ThrusterAllocator<double, 8>;
+using SixDofController = rov::core::MracController<SixDofModel, rov::core::AllocationSaturation<double, 8>>;
+
+/// Names of the DOFs in files, in eta order.
+inline constexpr const char* kDofNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+
+struct ControllerSettings {
+  std::uint32_t dof_mask = 0x3F;
+  std::array<double, 6> omega0{}, zeta{}, lambda{};
+  bool rmd = false, rma = false, normalize = true, projection = false;
+  double rmd_t_m_s = 0.05, rmd_t_n_s = 0.05;
+  std::array<double, 22> gamma_inv{};
+  // [controller.initial_estimate]: scales applied to the estimate vehicle's parameters
+  double est_mass_scale = 1.0, est_added_mass_scale = 1.0, est_damping_scale = 1.0;
+  VehicleDescription estimate;  ///< source of theta^(0)
+};
+
+/// Reads a [controller] table (keys: dofs, omega0_rad_s, zeta, lambda_rad_s, rmd, rmd_t_m_s,
+/// rmd_t_n_s, rma, normalize, projection, [gamma_inv], [initial_estimate]); errors go to r.
+/// `file` resolves a relative initial_estimate.vehicle; without one, `vehicle` is used.
+void read_controller(TomlReader& r, const toml::table& c, const std::string& prefix, const std::string& file,
+                     const VehicleDescription& vehicle, ControllerSettings& out);
+
+/// Controller configuration: gains, theta^(0) from the (scaled) estimate vehicle, and the
+/// projection bounds (inertia within [1/4, 4] of theta^(0), damping within [0, 4 theta^(0) +
+/// 50], W - B within +-200 N, restoring moments within +-20 N m).
+SixDofController::Config make_controller_config(const ControllerSettings& s, double dt_s);
+
+/// The thrust configuration matrix and per-thruster limits of a vehicle, allocated over every
+/// DOF the thrusters can produce (uncontrolled DOFs are then commanded zero), or over the
+/// controlled ones alone when the layout cannot produce all six. `failed_mask` bit j: thruster
+/// j is left out (its column zeroed).
+rov::core::AllocationError make_allocator(const VehicleDescription& v, std::uint32_t dof_mask,
+                                          std::uint32_t failed_mask, SixDofAllocator& out);
+
+/// The ESC thrust curve of one thruster.
+rov::core::ThrustCurve<double> thrust_curve(const ThrusterSpec& t);
+
+}  // namespace rov::config

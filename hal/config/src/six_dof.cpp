@@ -1,0 +1,151 @@
+#include "rov/config/six_dof.hpp"
+
+#include <toml++/toml.h>
+
+#include "rov/config/toml_reader.hpp"
+
+namespace rov::config {
+
+namespace {
+template <std::size_t N>
+void copy_to(const std::vector<double>& v, std::array<double, N>& a) {
+  for (std::size_t i = 0; i < N && i < v.size(); ++i) a[i] = v[i];
+}
+}  // namespace
+
+void read_controller(TomlReader& r, const toml::table& c, const std::string& prefix, const std::string& file,
+                     const VehicleDescription& vehicle, ControllerSettings& s) {
+  r.only_keys(c, prefix,
+              {"dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s", "rma", "normalize",
+               "projection", "gamma_inv", "initial_estimate"});
+  const auto dofs = r.strings(c, prefix, "dofs", std::nullopt);
+  s.dof_mask = 0;
+  for (const auto& d : dofs) {
+    bool found = false;
+    for (std::uint32_t i = 0; i < 6; ++i) {
+      if (d == kDofNames[i]) {
+        s.dof_mask |= 1U << i;
+        found = true;
+      }
+    }
+    if (!found && r.ok())
+      r.fail(c.get("dofs"), prefix + ".dofs", "unknown DOF '" + d + "' (x, y, z, roll, pitch, yaw)");
+  }
+  if (r.ok() && s.dof_mask == 0) r.fail(c.get("dofs"), prefix + ".dofs", "no DOF to control");
+  copy_to(r.numbers(c, prefix, "omega0_rad_s", 6, std::nullopt, 1e-3, 100.0), s.omega0);
+  copy_to(r.numbers(c, prefix, "zeta", 6, std::vector<double>(6, 1.0), 0.05, 10.0), s.zeta);
+  copy_to(r.numbers(c, prefix, "lambda_rad_s", 6, std::nullopt, 1e-3, 100.0), s.lambda);
+  s.rmd = r.boolean(c, prefix, "rmd", false);
+  s.rmd_t_m_s = r.number(c, prefix, "rmd_t_m_s", 0.05, 0.0, 10.0);
+  s.rmd_t_n_s = r.number(c, prefix, "rmd_t_n_s", 0.05, 1e-3, 10.0);
+  s.rma = r.boolean(c, prefix, "rma", false);
+  s.normalize = r.boolean(c, prefix, "normalize", true);
+  s.projection = r.boolean(c, prefix, "projection", false);
+  if (const toml::table* g = r.table(c, prefix, "gamma_inv", true)) {
+    const std::string pre = prefix + ".gamma_inv";
+    r.only_keys(*g, pre, {"mass", "linear_damping", "quadratic_damping", "net_weight", "restoring_moment"});
+    const auto m = r.numbers(*g, pre, "mass", 6, std::nullopt, 0.0, 1e9);
+    const auto dl = r.numbers(*g, pre, "linear_damping", 6, std::nullopt, 0.0, 1e9);
+    const auto dq = r.numbers(*g, pre, "quadratic_damping", 6, std::nullopt, 0.0, 1e9);
+    const double nw = r.number(*g, pre, "net_weight", std::nullopt, 0.0, 1e9);
+    const auto rm = r.numbers(*g, pre, "restoring_moment", 3, std::nullopt, 0.0, 1e9);
+    for (std::size_t i = 0; i < 6; ++i) {
+      s.gamma_inv[i] = m[i];
+      s.gamma_inv[6 + i] = dl[i];
+      s.gamma_inv[12 + i] = dq[i];
+    }
+    s.gamma_inv[18] = nw;
+    for (std::size_t i = 0; i < 3; ++i) s.gamma_inv[19 + i] = rm[i];
+  }
+  s.estimate = vehicle;
+  if (const toml::table* e = r.table(c, prefix, "initial_estimate", false)) {
+    const std::string pre = prefix + ".initial_estimate";
+    r.only_keys(*e, pre, {"vehicle", "mass_scale", "added_mass_scale", "damping_scale"});
+    const std::string ref = r.string(*e, pre, "vehicle", std::string());
+    s.est_mass_scale = r.number(*e, pre, "mass_scale", 1.0, 0.05, 20.0);
+    s.est_added_mass_scale = r.number(*e, pre, "added_mass_scale", 1.0, 0.0, 20.0);
+    s.est_damping_scale = r.number(*e, pre, "damping_scale", 1.0, 0.0, 20.0);
+    if (r.ok() && !ref.empty()) {
+      std::string verr;
+      if (!load_vehicle(resolve_relative(file, ref), s.estimate, verr)) {
+        r.fail(e->get("vehicle"), pre + ".vehicle", "in the vehicle file: " + verr);
+      }
+    }
+  }
+}
+
+SixDofController::Config make_controller_config(const ControllerSettings& s, double dt_s) {
+  rov::core::VehicleParams<double> est = s.estimate.params;
+  est.mass_kg *= s.est_mass_scale;
+  est.weight_n *= s.est_mass_scale;
+  est.added_mass *= s.est_added_mass_scale;
+  est.linear_damping *= s.est_damping_scale;
+  est.quadratic_damping *= s.est_damping_scale;
+  SixDofController::Config cfg;
+  for (int i = 0; i < 6; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    cfg.omega0_rad_s(i) = s.omega0[k];
+    cfg.zeta(i) = s.zeta[k];
+    cfg.lambda_rad_s(i) = s.lambda[k];
+    cfg.rmd_t_m_s(i) = s.rmd_t_m_s;
+    cfg.rmd_t_n_s(i) = s.rmd_t_n_s;
+  }
+  for (int j = 0; j < SixDofModel::kParams; ++j) cfg.gamma_inv(j) = s.gamma_inv[static_cast<std::size_t>(j)];
+  cfg.theta0 = SixDofModel::theta_of(est);
+  cfg.controlled_mask = s.dof_mask;
+  cfg.rmd_enabled = s.rmd;
+  cfg.rma_enabled = s.rma;
+  cfg.normalize = s.normalize;
+  cfg.dt_nominal_s = dt_s;
+  cfg.projection_enabled = s.projection;
+  for (int j = 0; j < 6; ++j) {
+    cfg.theta_min(j) = 0.25 * cfg.theta0(j);
+    cfg.theta_max(j) = 4.0 * cfg.theta0(j);
+  }
+  for (int j = 6; j < 18; ++j) {
+    cfg.theta_min(j) = 0.0;
+    cfg.theta_max(j) = 4.0 * cfg.theta0(j) + 50.0;
+  }
+  cfg.theta_min(18) = -200.0;
+  cfg.theta_max(18) = 200.0;
+  for (int j = 19; j < 22; ++j) {
+    cfg.theta_min(j) = -20.0;
+    cfg.theta_max(j) = 20.0;
+  }
+  return cfg;
+}
+
+rov::core::AllocationError make_allocator(const VehicleDescription& v, std::uint32_t dof_mask,
+                                          std::uint32_t failed_mask, SixDofAllocator& out) {
+  const std::size_t p = v.thrusters.size();
+  SixDofAllocator::ConfigMatrix b = SixDofAllocator::ConfigMatrix::Zero();
+  SixDofAllocator::Thrusts f_min = SixDofAllocator::Thrusts::Constant(-1.0);
+  SixDofAllocator::Thrusts f_max = SixDofAllocator::Thrusts::Constant(1.0);
+  SixDofAllocator::Thrusts weights = SixDofAllocator::Thrusts::Ones();
+  for (std::size_t j = 0; j < p && j < 8; ++j) {
+    const auto& t = v.thrusters[j];
+    const int c = static_cast<int>(j);
+    if (((failed_mask >> j) & 1U) == 0U) {
+      b.col(c) = rov::core::thruster_column<double>(Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]),
+                                                    Eigen::Vector3d(t.direction[0], t.direction[1], t.direction[2]));
+    }
+    f_min(c) = -t.max_reverse_n;
+    f_max(c) = t.max_forward_n;
+    weights(c) = t.allocation_weight;
+  }
+  auto err = out.configure(b, static_cast<int>(p), f_min, f_max, weights, 0x3FU);
+  if (err == rov::core::AllocationError::kRankDeficient) {
+    err = out.configure(b, static_cast<int>(p), f_min, f_max, weights, dof_mask);
+  }
+  return err;
+}
+
+rov::core::ThrustCurve<double> thrust_curve(const ThrusterSpec& t) {
+  rov::core::ThrustCurve<double> c;
+  c.deadband = t.deadband;
+  c.max_forward_n = t.max_forward_n;
+  c.max_reverse_n = t.max_reverse_n;
+  return c;
+}
+
+}  // namespace rov::config
