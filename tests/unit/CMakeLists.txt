@@ -17,6 +17,9 @@ rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
 rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp LIBS rov_sim_lib rov_config)
 target_compile_definitions(test_config PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+rov_add_gtest(test_firmware LABEL unit SOURCES firmware/test_firmware.cpp LIBS rov_firmware_lib)
+target_compile_definitions(test_firmware PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # The build-time check of core/ must catch what it is for, and pass clean code.
 add_test(NAME core_check_catches_violations
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/core_check/bad

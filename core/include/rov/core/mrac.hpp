@@ -132,6 +132,16 @@ class MracController {
     tau_first_.setZero();
   }
 
+  /// Restarts the reference model (from the next measurement) and the RMD filters but keeps
+  /// the parameter estimates: what a vehicle does when it is re-armed.
+  void restart_reference() {
+    started_ = false;
+    for (int i = 0; i < N; ++i) {
+      rmd_[i].reset();
+    }
+    f_a_.setOnes();
+  }
+
   Command step(const Measurement& m, const Reference& ref, S dt_s) {
     Command out;
     if (!configured_) {

@@ -20,6 +20,8 @@ struct CycleReport {
   Status sensor = Status::kNoData;  ///< what the motion sensor said this cycle
   Status output = Status::kOk;      ///< what the thruster output said
   bool controlled = false;          ///< false: zero thrust was sent (see the counters)
+  bool stale = false;               ///< motion data missing or older than the stale limit
+  bool nonfinite = false;           ///< the controller or the setpoints produced a non-finite value
   core::FaultSet faults{};          ///< controller faults of this cycle
 };
 
@@ -42,7 +44,9 @@ class ControlCycle {
                std::uint32_t stale_limit_cycles)
       : controller_(controller), io_(io), sensor_(sensor), output_(output), stale_limit_(stale_limit_cycles) {}
 
-  CycleReport run_once(const Reference& ref, double dt_s) {
+  /// One cycle. enabled = false (disarmed, failsafe) still reads the sensor, so staleness is
+  /// tracked, but sends zero thrust without stepping the controller.
+  CycleReport run_once(const Reference& ref, double dt_s, bool enabled = true) {
     CycleReport rep;
     ++counters_.cycles;
     MotionSample sample;
@@ -60,7 +64,8 @@ class ControlCycle {
     typename Controller::Measurement meas;
     if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
       ++counters_.stale_cycles;
-    } else {
+      rep.stale = true;
+    } else if (enabled) {
       const auto cmd = controller_.step(meas, ref, static_cast<typename Controller::S>(dt_s));
       rep.faults = cmd.faults;
       if (cmd.valid) {
@@ -68,11 +73,16 @@ class ControlCycle {
         rep.controlled = all_finite(sp);
         if (!rep.controlled) {
           sp.thrust.fill(0.0);
+          rep.nonfinite = true;
         }
       } else {
         ++counters_.refused_steps;
+        rep.nonfinite = cmd.faults.has(core::Fault::kMeasurementNonFinite) ||
+                        cmd.faults.has(core::Fault::kReferenceNonFinite) ||
+                        cmd.faults.has(core::Fault::kCommandNonFinite);
       }
     }
+    last_sp_ = sp;
     rep.output = output_.write(sp);
     if (rep.output != Status::kOk) {
       ++counters_.output_errors;
@@ -82,6 +92,10 @@ class ControlCycle {
 
   [[nodiscard]] const CycleCounters& counters() const { return counters_; }
   [[nodiscard]] const MotionSample& last_sample() const { return last_; }
+  /// Setpoints of the last write.
+  [[nodiscard]] const ThrusterSetpoints& last_setpoints() const { return last_sp_; }
+  /// Cycles since the last valid sample (0: fresh this cycle).
+  [[nodiscard]] std::uint32_t sample_age_cycles() const { return have_sample_ ? age_cycles_ : UINT32_MAX; }
 
  private:
   static bool all_finite(const ThrusterSetpoints& sp) {
@@ -101,6 +115,7 @@ class ControlCycle {
   std::uint32_t age_cycles_ = 0;
   bool have_sample_ = false;
   MotionSample last_{};
+  ThrusterSetpoints last_sp_{};
   CycleCounters counters_{};
 };
 

@@ -16,11 +16,15 @@ class SixDofIo {
  public:
   using Allocator = core::ThrusterAllocator<typename Controller::S, P>;
 
-  explicit SixDofIo(const Allocator& alloc) : alloc_(alloc) {}
+  /// required_mask: the MotionSample::valid_mask bits a sample must have to be used (default
+  /// all 12; roll and pitch enter J(eta) even when not controlled). Components not required
+  /// and not valid are taken as zero (e.g. position when only an attitude sensor exists and
+  /// only attitude is controlled).
+  explicit SixDofIo(const Allocator& alloc, std::uint16_t required_mask = 0x0FFFU)
+      : alloc_(alloc), required_(required_mask) {}
 
-  /// Needs all 12 components (roll and pitch enter J(eta) even when not controlled).
   bool measurement(const MotionSample& s, typename Controller::Measurement& m) {
-    if ((s.valid_mask & 0x0FFFU) != 0x0FFFU) {
+    if ((s.valid_mask & required_) != required_) {
       return false;
     }
     if (s.stamp_ns != last_stamp_ns_ || !unwrap_.started()) {
@@ -29,8 +33,9 @@ class SixDofIo {
     }
     using S = typename Controller::S;
     for (int i = 0; i < 6; ++i) {
-      m.x(i) = static_cast<S>(s.eta[static_cast<std::size_t>(i)]);
-      m.qdot(i) = static_cast<S>(s.nu[static_cast<std::size_t>(i)]);
+      const auto k = static_cast<std::size_t>(i);
+      m.x(i) = s.eta_valid(k) ? static_cast<S>(s.eta[k]) : S(0);
+      m.qdot(i) = s.nu_valid(k) ? static_cast<S>(s.nu[k]) : S(0);
     }
     m.x(5) = static_cast<S>(psi_);
     return true;
@@ -43,11 +48,14 @@ class SixDofIo {
     for (std::size_t j = 0; j < sp.count; ++j) sp.thrust[j] = static_cast<double>(f(static_cast<int>(j)));
   }
 
+  /// Continuous heading of the last sample [rad].
+  [[nodiscard]] double heading_rad() const { return psi_; }
   /// Desaturation scale of the last allocation (1: no thruster at its limit).
   [[nodiscard]] double last_scale() const { return scale_; }
 
  private:
   const Allocator& alloc_;
+  std::uint16_t required_;
   core::AngleUnwrapper<double> unwrap_{};
   double psi_ = 0.0;
   double scale_ = 1.0;

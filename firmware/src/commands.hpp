@@ -1,0 +1,88 @@
+// The operator's command channel: a UNIX stream socket (path from the configuration)
+// taking one command per line, answering one line per command.
+//
+// Protocol (ASCII, '\n'-terminated, at most 127 characters a line):
+//   arm            -> "ok armed" | "error <why>"      arm; the reference starts at the current pose
+//   disarm         -> "ok disarmed"                    zero thrust from the next cycle
+//   heading DEG    -> "ok heading DEG"                 yaw reference [deg], nearest equivalent angle
+//   clear          -> "ok cleared"                     clear latched alarms whose cause is gone
+//   status         -> "status state=... alarms=... latched=... heading_deg=... ..." (one line)
+//   anything else  -> "error unknown command '...'"
+// The server is non-blocking and serviced from the loop: at most 4 clients, 4 lines per
+// client per cycle, so a flooding client cannot stall the loop.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace rov::fw {
+
+enum class CommandKind : std::uint8_t { kArm, kDisarm, kHeading, kClear, kStatus, kInvalid };
+
+struct Command {
+  CommandKind kind = CommandKind::kInvalid;
+  double value = 0.0;      ///< heading [deg] for kHeading
+  const char* error = "";  ///< why kInvalid
+};
+
+/// Parses one line (without the newline). Pure; no allocation.
+Command parse_command(const char* line, std::size_t n);
+
+class CommandServer {
+ public:
+  static constexpr std::size_t kMaxClients = 4;
+  static constexpr std::size_t kLineMax = 128;
+
+  CommandServer() = default;
+  ~CommandServer();
+  CommandServer(const CommandServer&) = delete;
+  CommandServer& operator=(const CommandServer&) = delete;
+
+  /// Binds and listens on `path` (an old socket file there is replaced). Empty string or a
+  /// one-line error.
+  std::string open(const std::string& path);
+  void close();
+
+  /// Accepts, reads and answers without blocking. `handle(cmd, reply, reply_size)` fills the
+  /// reply line for each complete command.
+  template <class Handler>
+  void service(Handler&& handle) {
+    accept_new();
+    for (auto& c : clients_) {
+      if (c.fd < 0) continue;
+      for (int lines = 0; lines < 4; ++lines) {
+        std::size_t n = 0;
+        const int r = next_line(c, line_, sizeof line_, n);
+        if (r <= 0) break;
+        reply_[0] = '\0';
+        handle(parse_command(line_, n), reply_, sizeof reply_);
+        send_reply(c, reply_);
+      }
+    }
+  }
+
+  [[nodiscard]] bool is_open() const { return fd_ >= 0; }
+
+ private:
+  struct Client {
+    int fd = -1;
+    std::array<char, kLineMax> buf{};
+    std::size_t len = 0;
+    bool overflow = false;
+  };
+  void accept_new();
+  /// 1: a line is in `out`; 0: none yet; -1: the client is gone (closed here).
+  int next_line(Client& c, char* out, std::size_t cap, std::size_t& n);
+  void send_reply(Client& c, const char* text);
+  void drop(Client& c);
+
+  int fd_ = -1;
+  std::string path_;
+  std::array<Client, kMaxClients> clients_{};
+  char line_[kLineMax] = {};
+  char reply_[1024] = {};
+};
+
+}  // namespace rov::fw

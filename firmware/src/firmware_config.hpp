@@ -1,0 +1,39 @@
+// rov_firmware's configuration file (TOML). firmware/rov_firmware.toml is the documented
+// example (and the default installed under /etc/rov). Every error names the file, the line
+// and the key; the firmware does not start on any error.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "rov/config/six_dof.hpp"
+#include "rov/config/vehicle.hpp"
+
+namespace rov::fw {
+
+struct FirmwareConfig {
+  std::string file;
+  rov::config::VehicleDescription vehicle;
+  double rate_hz = 50.0;
+  int realtime_priority = 80;  ///< SCHED_FIFO priority; 0: do not ask
+  std::string command_socket = "/run/rov/command.sock";
+  std::string telemetry_log = "/var/log/rov/telemetry.csv";
+  // [can]
+  std::string can_interface = "can0";
+  int node_id = 10;
+  int command_priority = 7;
+  std::int64_t esc_timeout_ns = 300'000'000;
+  bool require_escs = true;
+  // [mru]
+  std::string mru_device = "/dev/ttyUSB0";
+  std::uint32_t mru_baud = 115200;
+  bool mru_em3000 = false;       ///< false: Seatex NMEA $PSXN,23/24
+  bool mru_euler_rates = false;  ///< $PSXN,24 carries Euler-angle rates, not body rates
+  // [controller]
+  rov::config::ControllerSettings controller;
+};
+
+/// Loads and validates. On failure: false and one line "FILE:LINE: KEY: what is wrong".
+bool load_firmware_config(const std::string& path, FirmwareConfig& out, std::string& error);
+
+}  // namespace rov::fw

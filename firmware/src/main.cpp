@@ -1,0 +1,201 @@
+// rov_firmware: the control computer's firmware.
+//   rov_firmware --config FILE        run
+//   rov_firmware --check-config FILE  validate the configuration and exit (0 ok, 2 error)
+//   rov_firmware --version
+// SIGINT/SIGTERM: a zero command goes out, the telemetry log is drained, clean exit.
+#include <signal.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "app.hpp"
+#include "commands.hpp"
+#include "firmware_config.hpp"
+#include "rov/hal/linux_can/dronecan_thruster_bus.hpp"
+#include "rov/hal/linux_serial/serial_mru.hpp"
+#include "rt_loop.hpp"
+#include "sd_notify.hpp"
+#include "telemetry.hpp"
+
+#ifndef ROV_VERSION
+#define ROV_VERSION "0.0.0"
+#endif
+#ifndef ROV_GIT_COMMIT
+#define ROV_GIT_COMMIT "unknown"
+#endif
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+constexpr const char* kUsage = "usage: rov_firmware --config FILE | --check-config FILE | --version\n";
+
+class BusHealthOf final : public rov::fw::BusHealth {
+ public:
+  explicit BusHealthOf(const rov::hal::linux_can::DroneCanThrusterBus& b) : b_(b) {}
+  [[nodiscard]] bool bus_off() const override {
+    return b_.controller_state() == rov::hal::linux_can::ControllerState::kBusOff;
+  }
+
+ private:
+  const rov::hal::linux_can::DroneCanThrusterBus& b_;
+};
+
+int run(const rov::fw::FirmwareConfig& cfg) {
+  using namespace rov;
+  // Devices.
+  hal::linux_can::DroneCanBusConfig bc;
+  bc.interface_name = cfg.can_interface.c_str();
+  bc.node_id = static_cast<std::uint8_t>(cfg.node_id);
+  bc.raw_command_priority = static_cast<std::uint8_t>(cfg.command_priority);
+  bc.thruster_count = cfg.vehicle.thrusters.size();
+  bc.esc_timeout_ns = cfg.esc_timeout_ns;
+  for (std::size_t j = 0; j < bc.thruster_count; ++j) {
+    bc.thrusters[j].esc_index = static_cast<std::uint8_t>(cfg.vehicle.thrusters[j].esc_index);
+    bc.thrusters[j].curve = config::thrust_curve(cfg.vehicle.thrusters[j]);
+  }
+  hal::linux_can::DroneCanThrusterBus bus(bc);
+  if (bus.open() != hal::Status::kOk) {
+    std::fprintf(stderr, "rov_firmware: CAN %s: %s\n", cfg.can_interface.c_str(), bus.error_text());
+    return 1;
+  }
+  hal::linux_serial::SerialMruConfig mc;
+  mc.device_path = cfg.mru_device;
+  mc.baud = cfg.mru_baud;
+  mc.protocol = cfg.mru_em3000 ? mru::Protocol::kEm3000 : mru::Protocol::kNmea;
+  mc.rate_frame = cfg.mru_euler_rates ? hal::linux_serial::RateFrame::kEuler : hal::linux_serial::RateFrame::kBody;
+  hal::linux_serial::SerialMru mru(mc);
+  if (mru.open() == hal::Status::kBadArgument) {
+    std::fprintf(stderr, "rov_firmware: MRU %s: %s\n", cfg.mru_device.c_str(), mru.last_error());
+    return 1;
+  }
+  if (!mru.is_open()) {
+    std::fprintf(stderr, "rov_firmware: warning: MRU %s: %s (retrying)\n", cfg.mru_device.c_str(), mru.last_error());
+  }
+
+  fw::MonotonicClock clock;
+  fw::TelemetryLog log;
+  if (auto err = log.start(cfg.telemetry_log, clock.now_ns()); !err.empty()) {
+    std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
+    return 1;
+  }
+  fw::CommandServer commands;
+  if (auto err = commands.open(cfg.command_socket); !err.empty()) {
+    std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
+    log.stop();
+    return 1;
+  }
+  BusHealthOf health(bus);
+  fw::FirmwareApp app(cfg, mru, bus, &bus, &health, &log);
+  if (auto err = app.init(clock.now_ns()); !err.empty()) {
+    std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
+    log.stop();
+    return 1;
+  }
+  if (auto warn = fw::enter_realtime(cfg.realtime_priority); !warn.empty()) {
+    std::fprintf(stderr, "rov_firmware: %s\n", warn.c_str());
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  fw::SdNotify notify;
+  const auto period = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
+  fw::PeriodicScheduler sched(clock, period);
+  sched.start();
+  notify.send("READY=1");
+  std::fprintf(stderr, "rov_firmware: running at %.0f Hz on %s and %s, commands on %s\n", cfg.rate_hz,
+               cfg.can_interface.c_str(), cfg.mru_device.c_str(), cfg.command_socket.c_str());
+  char extra[256] = {};
+  std::int64_t prev_wake = 0;
+  std::int64_t last_watchdog = 0;
+  bool overran = false;
+  while (!g_stop.load()) {
+    const std::int64_t wake = sched.wait();
+    const std::int64_t latency = wake - (sched.next_deadline_ns());
+    const double dt = prev_wake == 0 ? 1.0 / cfg.rate_hz : static_cast<double>(wake - prev_wake) * 1e-9;
+    prev_wake = wake;
+    mru.service(wake);
+    bus.poll(wake);
+    commands.service([&](const fw::Command& c, char* reply, std::size_t n) { app.command(c, wake, reply, n); });
+    app.cycle(wake, dt, overran, latency);
+    const auto& st = sched.stats();
+    if (st.cycles % 50 == 0) {
+      std::snprintf(
+          extra, sizeof extra,
+          "cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
+          "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu",
+          static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
+          static_cast<unsigned long long>(st.missed_periods), static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
+          static_cast<long long>(st.wake.percentile_ns(0.99) / 1000), static_cast<long long>(st.wake.max_ns() / 1000),
+          static_cast<unsigned long long>(log.written()), static_cast<unsigned long long>(log.dropped()),
+          static_cast<unsigned long long>(mru.counters().reopens),
+          static_cast<unsigned long long>(bus.counters().tx.enobufs));
+      app.set_status_extra(extra);
+    }
+    if (notify.watchdog_ns() > 0 && wake - last_watchdog > notify.watchdog_ns() / 4) {
+      notify.send("WATCHDOG=1");
+      last_watchdog = wake;
+    }
+    overran = sched.end_cycle(wake);
+  }
+  notify.send("STOPPING=1");
+  const auto zero = app.send_zero();
+  bus.poll(clock.now_ns());
+  commands.close();
+  log.stop();
+  const auto& st = sched.stats();
+  std::fprintf(stderr,
+               "rov_firmware: stopped (zero command %s); %llu cycles, %llu overruns, %llu missed periods, wake latency "
+               "p50 %lld us p99 %lld us max %lld us; log %llu records, %llu dropped\n",
+               zero == hal::Status::kOk ? "sent" : "NOT sent", static_cast<unsigned long long>(st.cycles),
+               static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.missed_periods),
+               static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
+               static_cast<long long>(st.wake.percentile_ns(0.99) / 1000),
+               static_cast<long long>(st.wake.max_ns() / 1000), static_cast<unsigned long long>(log.written()),
+               static_cast<unsigned long long>(log.dropped()));
+  return zero == hal::Status::kOk ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
+    std::printf("rov_firmware %s (commit %s)\n", ROV_VERSION, ROV_GIT_COMMIT);
+    return 0;
+  }
+  if (argc != 3 || (std::strcmp(argv[1], "--config") != 0 && std::strcmp(argv[1], "--check-config") != 0)) {
+    std::fprintf(stderr, "rov_firmware: %s (rov_firmware --help for usage)\n",
+                 argc < 2 ? "missing --config FILE" : "bad arguments");
+    return 2;
+  }
+  rov::fw::FirmwareConfig cfg;
+  std::string err;
+  if (!rov::fw::load_firmware_config(argv[2], cfg, err)) {
+    std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
+    return 2;
+  }
+  if (std::strcmp(argv[1], "--check-config") == 0) {
+    std::string dofs;
+    for (int i = 0; i < 6; ++i) {
+      if (((cfg.controller.dof_mask >> i) & 1U) != 0U)
+        dofs += std::string(dofs.empty() ? "" : ",") + rov::config::kDofNames[i];
+    }
+    std::printf("%s: ok (vehicle %s, %zu thrusters, DOFs %s, CAN %s node %d, MRU %s at %u baud)\n", argv[2],
+                cfg.vehicle.name.c_str(), cfg.vehicle.thrusters.size(), dofs.c_str(), cfg.can_interface.c_str(),
+                cfg.node_id, cfg.mru_device.c_str(), cfg.mru_baud);
+    return 0;
+  }
+  return run(cfg);
+}
