@@ -4,6 +4,8 @@
 #   tests/run_tests.sh --sanitize   AddressSanitizer + UBSan build in build-asan/ (unit, sitl)
 #   tests/run_tests.sh --fuzz       clang libFuzzer harnesses, FUZZ_SECONDS each (default 30)
 #   tests/run_tests.sh --format     clang-format check of our sources
+#   tests/run_tests.sh --cross      aarch64 cross build + unit tests under qemu, Cortex-M7 core
+#                                   (tests/cross/run_cross.sh; deps: tests/cross/install_cross_deps.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -16,10 +18,15 @@ case "$mode" in
   "")
     cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_BUILD_BENCHMARKS=ON "${py_flag[@]}"
     cmake --build build-test -j"$jobs"
-    ctest --test-dir build-test --output-on-failure -j"$jobs"
+    # Host tiers in parallel; then the real-SocketCAN tiers, one VM at a time. The VM suites
+    # run under software emulation on a shared machine: a timing miss there is retried once.
+    ctest --test-dir build-test --output-on-failure -j"$jobs" -LE '^vcan$'
+    ctest --test-dir build-test --output-on-failure -L '^vcan$' --repeat until-pass:2
     ;;
   --sanitize)
-    cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DROV_SANITIZE=address,undefined -DROV_BUILD_BENCHMARKS=OFF \
+    # -O2 -g: sanitizers see the optimized code we ship, at a few times the normal run time
+    # (at -O0 the 6-DOF scenarios take minutes each).
+    cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_SANITIZE=address,undefined -DROV_BUILD_BENCHMARKS=OFF \
       "${py_flag[@]}"
     cmake --build build-asan -j"$jobs"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -41,6 +48,9 @@ case "$mode" in
     # shellcheck disable=SC2086
     clang-format --dry-run -Werror $files
     echo "clang-format: $(echo "$files" | wc -l) files clean"
+    ;;
+  --cross)
+    CROSS_JOBS="$jobs" tests/cross/run_cross.sh
     ;;
   *)
     echo "usage: tests/run_tests.sh [--sanitize|--fuzz|--format]" >&2

@@ -136,10 +136,13 @@ void FirmwareApp::command(const Command& c, std::int64_t now_ns, char* reply, st
       std::snprintf(reply, n, "ok heading %.2f", c.value);
       return;
     }
-    case CommandKind::kClear:
+    case CommandKind::kClear: {
+      const std::uint32_t before = sup_.failed_mask();
       sup_.clear(inputs(now_ns));
+      if (sup_.failed_mask() != before) rebuild_allocation();  // thrusters back in service
       std::snprintf(reply, n, "ok cleared");
       return;
+    }
     case CommandKind::kStatus: {
       char active[96], latched[96];
       const auto& smp = cycle_.last_sample();

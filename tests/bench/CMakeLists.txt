@@ -3,3 +3,6 @@ find_package(benchmark REQUIRED)
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE benchmark::benchmark rov_sim_lib rov_warnings)
 target_compile_definitions(bench_controller PRIVATE ROV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
+
+add_executable(bench_loop bench_loop.cpp)
+target_link_libraries(bench_loop PRIVATE benchmark::benchmark rov_firmware_lib rov_warnings)

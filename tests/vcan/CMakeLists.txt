@@ -12,8 +12,10 @@ add_test(NAME vcan_smoke
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(vcan_smoke PROPERTIES
   LABELS vcan
+  RESOURCE_LOCK vcan_vm
   ENVIRONMENT "${ROV_VCAN_ENV}"
   TIMEOUT 600)   # the VM itself is killed after VCAN_VM_TIMEOUT (default 300 s)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
   add_subdirectory(can)  # SocketCAN thruster bus tests (one VM boot for all of them)
 endif()
+add_subdirectory(firmware)  # rov_firmware on vcan0 (its test joins the vcan_inner set)

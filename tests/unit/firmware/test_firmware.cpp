@@ -250,6 +250,13 @@ TEST(FirmwareApp, SilentEscIsMarkedFailedAfter300msAndLeftOutOfTheAllocation) {
   EXPECT_EQ(r.bus.last.thrust[0], 0.0) << "the failed thruster gets no share";
   EXPECT_GT(r.bus.max_abs(), 0.0) << "the others keep the heading";
   EXPECT_NE(r.cmd("status").find("esc1=silent"), std::string::npos) << r.reply;
+  // The ESC reports again; after `clear` the thruster is back in the allocation.
+  for (int k = 0; k < 3; ++k) r.tick();
+  EXPECT_EQ(r.app->supervisor().failed_mask(), 0b1U) << "failed marks latch until cleared";
+  EXPECT_EQ(r.cmd("clear"), "ok cleared");
+  EXPECT_EQ(r.app->supervisor().failed_mask(), 0U);
+  for (int k = 0; k < 3; ++k) r.tick();
+  EXPECT_NE(r.bus.last.thrust[0], 0.0) << "thruster 1 works again";
 }
 
 TEST(FirmwareApp, NonFiniteMeasurementGivesZeroInTheSameCycle) {

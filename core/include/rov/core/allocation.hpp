@@ -103,7 +103,11 @@ class ThrusterAllocator {
     const auto d = ldlt.vectorD();
     // Rank check: every pivot of G must be a reasonable fraction of the largest.
     if (ldlt.info() != Eigen::Success || !(d.minCoeff() > scale * S(1e-9))) return AllocationError::kRankDeficient;
-    const Eigen::Matrix<S, 6, 6> g_inv = ldlt.solve(Eigen::Matrix<S, 6, 6>::Identity());
+    // Column by column: a fixed-size vector right-hand side takes Eigen's unrolled triangular
+    // solve; a matrix one takes the blocked solver, whose (never taken) heap fallback would link
+    // malloc into a bare-metal image (core/baremetal checks the image for it).
+    Eigen::Matrix<S, 6, 6> g_inv;
+    for (int i = 0; i < 6; ++i) g_inv.col(i) = ldlt.solve(Eigen::Matrix<S, 6, 1>::Unit(i));
     b_ = b;
     count_ = count;
     f_min_ = f_min;

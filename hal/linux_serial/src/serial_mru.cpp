@@ -1,0 +1,417 @@
+#include "rov/hal/linux_serial/serial_mru.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <utility>
+
+namespace rov::hal::linux_serial {
+namespace {
+
+using rov::hal::Status;
+using rov::mru::Field;
+using rov::mru::MruSample;
+using rov::mru::Quality;
+using rov::mru::Source;
+
+struct BaudEntry {
+  std::uint32_t baud;
+  speed_t speed;
+};
+
+constexpr BaudEntry kBaudTable[] = {
+    {4800U, B4800},     {9600U, B9600},     {19200U, B19200},   {38400U, B38400},
+    {57600U, B57600},   {115200U, B115200}, {230400U, B230400}, {460800U, B460800},
+    {500000U, B500000}, {576000U, B576000}, {921600U, B921600},
+};
+
+constexpr std::uint16_t eta_bit(std::size_t i) { return static_cast<std::uint16_t>(1U << i); }
+constexpr std::uint16_t nu_bit(std::size_t i) { return static_cast<std::uint16_t>(1U << (6U + i)); }
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + static_cast<std::int64_t>(ts.tv_nsec);
+}
+
+bool unusable_quality(Quality q) { return q == Quality::kInvalid || q == Quality::kSensorError; }
+
+/// The sensor's status/quality says the attitude of s must not be used.
+bool attitude_flagged_invalid(const MruSample& s) {
+  return unusable_quality(s.quality_of(Field::kRoll)) || unusable_quality(s.quality_of(Field::kPitch)) ||
+         unusable_quality(s.quality_of(Field::kYaw));
+}
+
+}  // namespace
+
+bool SerialMru::speed_for_baud(std::uint32_t baud, unsigned int* speed) {
+  for (const BaudEntry& e : kBaudTable) {
+    if (e.baud == baud) {
+      if (speed != nullptr) {
+        *speed = static_cast<unsigned int>(e.speed);
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+bool SerialMru::validate(const SerialMruConfig& c, char* err, std::size_t n) {
+  auto fail = [&](const char* fmt, auto value) {
+    if (err != nullptr && n > 0U) {
+      std::snprintf(err, n, fmt, value);
+    }
+    return false;
+  };
+  if (c.device_path.empty()) {
+    return fail("serial MRU: %s", "no device path configured");
+  }
+  if (!speed_for_baud(c.baud, nullptr)) {
+    return fail(
+        "serial MRU: baud %u not in the termios table (4800..921600: 4800, 9600, 19200, 38400, 57600, "
+        "115200, 230400, 460800, 500000, 576000, 921600)",
+        static_cast<unsigned>(c.baud));
+  }
+  if (c.protocol != rov::mru::Protocol::kNmea && c.protocol != rov::mru::Protocol::kEm3000) {
+    return fail("serial MRU: unknown protocol %u", static_cast<unsigned>(c.protocol));
+  }
+  if (c.rate_frame != RateFrame::kBody && c.rate_frame != RateFrame::kEuler) {
+    return fail("serial MRU: unknown rate frame %u", static_cast<unsigned>(c.rate_frame));
+  }
+  rov::mru::YawRateEstimator probe;
+  if (probe.configure(c.yaw_rate) != rov::mru::YawRateConfigError::kOk) {
+    return fail("serial MRU: %s", "bad yaw-rate estimator configuration (time constant < 0, gap or rate <= 0, or NaN)");
+  }
+  if (c.rate_max_age_ns < 0) {
+    return fail("serial MRU: rate_max_age_ns %lld < 0", static_cast<long long>(c.rate_max_age_ns));
+  }
+  if (c.reopen_backoff_ns <= 0) {
+    return fail("serial MRU: reopen_backoff_ns %lld must be > 0", static_cast<long long>(c.reopen_backoff_ns));
+  }
+  if (c.max_sample_age_ns < 0) {
+    return fail("serial MRU: max_sample_age_ns %lld < 0", static_cast<long long>(c.max_sample_age_ns));
+  }
+  if (c.max_bytes_per_service == 0U) {
+    return fail("serial MRU: %s", "max_bytes_per_service must be > 0");
+  }
+  return true;
+}
+
+SerialMru::SerialMru(SerialMruConfig config)
+    : config_(std::move(config)), parser_(rov::mru::MruParserConfig{config_.protocol, config_.em3000}) {
+  config_ok_ = validate(config_, error_.data(), error_.size());
+  if (config_ok_) {
+    (void)speed_for_baud(config_.baud, &speed_);
+    (void)yaw_rate_.configure(config_.yaw_rate);
+  }
+}
+
+SerialMru::~SerialMru() { close_device(); }
+
+void SerialMru::set_error(const char* what, int err) {
+  char msg[96];
+  const char* text = ::strerror_r(err, msg, sizeof msg);  // GNU variant: returns the text
+  std::snprintf(error_.data(), error_.size(), "serial MRU %s: %s: %s", config_.device_path.c_str(), what, text);
+}
+
+Status SerialMru::open() {
+  if (!config_ok_) {
+    (void)validate(config_, error_.data(), error_.size());
+    return Status::kBadArgument;
+  }
+  close_device();
+  started_ = true;
+  retry_scheduled_ = false;
+  const Status st = open_device();
+  if (st != Status::kOk) {
+    ++counters_.open_failures;
+  }
+  return st;
+}
+
+void SerialMru::close() {
+  close_device();
+  started_ = false;
+  retry_scheduled_ = false;
+}
+
+Status SerialMru::open_device() {
+  const int fd = ::open(config_.device_path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    set_error("open", errno);
+    return Status::kIoError;
+  }
+  auto fail = [&](const char* what, int err) {
+    set_error(what, err);
+    (void)::close(fd);
+    return Status::kIoError;
+  };
+  termios t{};
+  if (::tcgetattr(fd, &t) != 0) {
+    return fail("tcgetattr (not a terminal?)", errno);
+  }
+  ::cfmakeraw(&t);  // 8N1, no echo/translation/signals/flow control, VMIN 1, VTIME 0
+  t.c_cflag |= static_cast<tcflag_t>(CLOCAL | CREAD);
+  t.c_cflag &= static_cast<tcflag_t>(~(CSTOPB | CRTSCTS));
+  const auto speed = static_cast<speed_t>(speed_);
+  if (::cfsetispeed(&t, speed) != 0 || ::cfsetospeed(&t, speed) != 0) {
+    return fail("cfsetspeed", errno);
+  }
+  if (::tcsetattr(fd, TCSANOW, &t) != 0) {
+    return fail("tcsetattr", errno);
+  }
+  termios r{};
+  if (::tcgetattr(fd, &r) != 0) {
+    return fail("tcgetattr read-back", errno);
+  }
+  const tcflag_t lflags = ECHO | ICANON | ISIG | IEXTEN;
+  const tcflag_t iflags = IXON | IXOFF | ICRNL | INLCR | IGNCR | ISTRIP;
+  if (::cfgetispeed(&r) != speed || ::cfgetospeed(&r) != speed) {
+    return fail("read-back: the speed was not applied", ENOTSUP);
+  }
+  if ((r.c_cflag & CSIZE) != CS8 || (r.c_cflag & PARENB) != 0U || (r.c_cflag & (CLOCAL | CREAD)) != (CLOCAL | CREAD) ||
+      (r.c_lflag & lflags) != 0U || (r.c_iflag & iflags) != 0U || r.c_cc[VMIN] != 1U || r.c_cc[VTIME] != 0U) {
+    return fail("read-back of raw mode", ENOTSUP);
+  }
+  if (::tcflush(fd, TCIFLUSH) != 0) {
+    return fail("tcflush", errno);
+  }
+  fd_ = fd;
+  parser_.reset();
+  yaw_rate_.reset();
+  have24_ = false;
+  error_[0] = '\0';
+  return Status::kOk;
+}
+
+void SerialMru::close_device() {
+  if (fd_ >= 0) {
+    (void)::close(fd_);
+    fd_ = -1;
+  }
+}
+
+void SerialMru::hang_up(std::int64_t now_ns) {
+  close_device();
+  ++counters_.hangups;
+  retry_scheduled_ = true;
+  next_open_ns_ = now_ns + config_.reopen_backoff_ns;
+}
+
+void SerialMru::service(std::int64_t now_ns) {
+  last_now_ns_ = now_ns;
+  if (fd_ < 0) {
+    if (!started_ || !config_ok_) {
+      return;
+    }
+    if (!retry_scheduled_) {  // the open() call failed: first retry one backoff from now
+      retry_scheduled_ = true;
+      next_open_ns_ = now_ns + config_.reopen_backoff_ns;
+      return;
+    }
+    if (now_ns < next_open_ns_) {
+      return;
+    }
+    if (open_device() != Status::kOk) {
+      ++counters_.open_failures;
+      next_open_ns_ = now_ns + config_.reopen_backoff_ns;
+      return;
+    }
+    ++counters_.reopens;
+  }
+
+  pollfd p{};
+  p.fd = fd_;
+  p.events = POLLIN;
+  const int r = ::poll(&p, 1, 0);
+  if (r < 0) {
+    if (errno != EINTR && errno != EAGAIN) {
+      set_error("poll", errno);
+      hang_up(now_ns);
+    }
+    return;
+  }
+  if (r == 0) {
+    return;
+  }
+  const bool poll_lost = (p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0;
+  bool read_lost = false;
+  if ((p.revents & POLLIN) != 0) {
+    const std::int64_t stamp = monotonic_ns();  // wake-up
+    read_lost = !drain(stamp);                  // buffered bytes are used even on a hang-up
+  }
+  if (poll_lost && !read_lost) {
+    std::snprintf(error_.data(), error_.size(), "serial MRU %s: hang-up (poll revents 0x%x)",
+                  config_.device_path.c_str(), static_cast<unsigned>(p.revents));
+  }
+  if (poll_lost || read_lost) {
+    hang_up(now_ns);
+  }
+}
+
+bool SerialMru::drain(std::int64_t stamp_ns) {
+  std::size_t total = 0U;
+  while (total < config_.max_bytes_per_service) {
+    const std::size_t want =
+        (config_.max_bytes_per_service - total) < buf_.size() ? config_.max_bytes_per_service - total : buf_.size();
+    const ssize_t n = ::read(fd_, buf_.data(), want);
+    if (n > 0) {
+      const auto got = static_cast<std::size_t>(n);
+      total += got;
+      counters_.bytes += got;
+      ++counters_.read_calls;
+      feed(buf_.data(), got, stamp_ns);
+      continue;
+    }
+    if (n == 0) {  // VMIN = 1 and O_NONBLOCK: 0 only on hang-up
+      std::snprintf(error_.data(), error_.size(), "serial MRU %s: end of file (hang-up)", config_.device_path.c_str());
+      return false;
+    }
+    if (errno == EINTR) {
+      continue;
+    }
+    if (errno == EAGAIN || errno == EWOULDBLOCK) {
+      return true;
+    }
+    set_error("read", errno);  // EIO on a hung-up tty or an unplugged adapter
+    return false;
+  }
+  ++counters_.drain_limit_hits;
+  return true;
+}
+
+void SerialMru::feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp_ns) {
+  std::size_t done = 0U;
+  while (done < n) {
+    done += parser_.push(data + done, n - done, stamp_ns);
+    MruSample s;
+    while (parser_.pop(&s)) {
+      handle(s);
+    }
+  }
+}
+
+void SerialMru::handle(const MruSample& s) {
+  switch (s.source) {
+    case Source::kPsxn24:
+      last24_ = s;
+      have24_ = true;
+      heave_.rate_stamp_ns = s.stamp_ns;
+      heave_.heave_rate_valid = s.valid(Field::kHeaveRate);
+      heave_.heave_rate_m_s = s.heave_rate_m_s;
+      return;
+    case Source::kPsxn23:
+    case Source::kEm3000:
+      handle_attitude(s);
+      return;
+    case Source::kNone:
+      return;
+  }
+}
+
+void SerialMru::handle_attitude(const MruSample& s) {
+  heave_.stamp_ns = s.stamp_ns;
+  heave_.heave_valid = s.valid(Field::kHeave);
+  heave_.heave_m = s.heave_m;
+
+  MotionSample m;
+  m.stamp_ns = s.stamp_ns;
+  if (attitude_flagged_invalid(s)) {
+    if (s.source == Source::kEm3000) {
+      yaw_rate_.reset();  // the heading sequence is broken
+    }
+    if (fresh_) {
+      ++counters_.samples_overwritten;
+    }
+    latest_ = m;
+    latest_status_ = Status::kInvalid;
+    fresh_ = true;
+    last_telegram_ = s;
+    ++counters_.samples;
+    ++counters_.samples_invalid;
+    return;
+  }
+
+  const Field angles[3] = {Field::kRoll, Field::kPitch, Field::kYaw};
+  const double values[3] = {s.roll_rad, s.pitch_rad, s.yaw_rad};
+  for (std::size_t i = 0U; i < 3U; ++i) {
+    if (s.valid(angles[i])) {
+      m.eta[3U + i] = values[i];
+      m.valid_mask = static_cast<std::uint16_t>(m.valid_mask | eta_bit(3U + i));
+    }
+  }
+  if (m.valid_mask == 0U) {
+    ++counters_.samples_unusable;
+    if (s.source == Source::kEm3000) {
+      yaw_rate_.reset();
+    }
+    return;
+  }
+
+  if (s.source == Source::kEm3000) {
+    const rov::mru::YawRateUpdate u = yaw_rate_.update(s);
+    if ((u == rov::mru::YawRateUpdate::kRate || u == rov::mru::YawRateUpdate::kDuplicateStamp) && yaw_rate_.valid()) {
+      m.nu[5] = yaw_rate_.rate_rad_s();
+      m.valid_mask = static_cast<std::uint16_t>(m.valid_mask | nu_bit(5U));
+    }
+  } else if (have24_ && s.stamp_ns >= last24_.stamp_ns && s.stamp_ns - last24_.stamp_ns <= config_.rate_max_age_ns) {
+    have24_ = false;  // each 24 is used once
+    ++counters_.rates_attached;
+    const MruSample& r = last24_;
+    if (config_.rate_frame == RateFrame::kBody) {
+      const Field rates[3] = {Field::kRollRate, Field::kPitchRate, Field::kYawRate};
+      const double rv[3] = {r.roll_rate_rad_s, r.pitch_rate_rad_s, r.yaw_rate_rad_s};
+      for (std::size_t i = 0U; i < 3U; ++i) {
+        if (r.valid(rates[i])) {
+          m.nu[3U + i] = rv[i];
+          m.valid_mask = static_cast<std::uint16_t>(m.valid_mask | nu_bit(3U + i));
+        }
+      }
+    } else if (r.valid(Field::kRollRate) && r.valid(Field::kPitchRate) && r.valid(Field::kYawRate) &&
+               s.valid(Field::kRoll) && s.valid(Field::kPitch)) {
+      // Euler-angle rates -> body rates: omega = T(Theta)^-1 Theta_dot (Fossen 2.29).
+      const double sphi = std::sin(s.roll_rad);
+      const double cphi = std::cos(s.roll_rad);
+      const double sth = std::sin(s.pitch_rad);
+      const double cth = std::cos(s.pitch_rad);
+      m.nu[3] = r.roll_rate_rad_s - sth * r.yaw_rate_rad_s;
+      m.nu[4] = cphi * r.pitch_rate_rad_s + sphi * cth * r.yaw_rate_rad_s;
+      m.nu[5] = -sphi * r.pitch_rate_rad_s + cphi * cth * r.yaw_rate_rad_s;
+      m.valid_mask = static_cast<std::uint16_t>(m.valid_mask | nu_bit(3U) | nu_bit(4U) | nu_bit(5U));
+    }
+  }
+
+  if (fresh_) {
+    ++counters_.samples_overwritten;
+  }
+  latest_ = m;
+  latest_status_ = Status::kOk;
+  fresh_ = true;
+  last_telegram_ = s;
+  ++counters_.samples;
+}
+
+Status SerialMru::read(MotionSample& out) {
+  if (!fresh_) {
+    return fd_ < 0 ? Status::kNotOpen : Status::kNoData;
+  }
+  fresh_ = false;
+  if (config_.max_sample_age_ns > 0 && last_now_ns_ - latest_.stamp_ns > config_.max_sample_age_ns) {
+    ++counters_.samples_stale;
+    return Status::kNoData;
+  }
+  if (latest_status_ != Status::kOk) {
+    return latest_status_;
+  }
+  out = latest_;
+  return Status::kOk;
+}
+
+}  // namespace rov::hal::linux_serial
