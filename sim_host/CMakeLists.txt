@@ -11,3 +11,15 @@ target_link_libraries(rov_sim_lib PUBLIC rov_core rov_hal rov_hal_sim rov_config
 add_executable(rov_sim src/main.cpp)
 target_link_libraries(rov_sim PRIVATE rov_sim_lib rov_warnings)
 target_compile_definitions(rov_sim PRIVATE ROV_SIM_PLOT_DIR_DEFAULT="${CMAKE_CURRENT_SOURCE_DIR}/plot")
+
+# Host-in-the-loop: the simulated vehicle's ESC nodes on SocketCAN and its MRU on a pty,
+# for a real rov_firmware (`rov_sim hil`, sim_host/hil/hil_sim.hpp).
+add_library(rov_hil_lib STATIC hil/mru_out.cpp hil/esc_bus.cpp hil/faults.cpp hil/hil_sim.cpp hil/hil_main.cpp)
+target_include_directories(rov_hil_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/hil)
+target_link_libraries(rov_hil_lib PUBLIC rov_sim_lib rov_plant rov_config rov_dronecan rov_hal_linux_can
+                      rov_hal_linux_serial PRIVATE rov_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(rov_hil_lib PUBLIC Threads::Threads)
+target_link_libraries(rov_sim PRIVATE rov_hil_lib)
+target_compile_definitions(rov_sim PRIVATE
+  ROV_SIM_DEFAULT_VEHICLE="${CMAKE_CURRENT_SOURCE_DIR}/vehicles/bluerov2_heavy.toml")

@@ -4,11 +4,19 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # rov_add_gtest(<name> LABEL <label> SOURCES <src...> [LIBS <lib...>])
+# Each executable also joins the target rov_tests_<label>, which builds only that tier's
+# tests (tests/cross/run_cross.sh: `--target rov_tests_unit`). A test of that label made with
+# add_test() that runs another executable must add it too:
+#   add_dependencies(rov_tests_unit <executable>)
 function(rov_add_gtest name)
   cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main rov_warnings ${T_LIBS})
   gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  if(NOT TARGET rov_tests_${T_LABEL})
+    add_custom_target(rov_tests_${T_LABEL})
+  endif()
+  add_dependencies(rov_tests_${T_LABEL} ${name})
 endfunction()
 
 # Python for the independent-implementation checks (dronecan from PyPI, pynmea2 and
@@ -27,3 +35,4 @@ if(ROV_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 add_subdirectory(vcan)
+add_subdirectory(hil)  # host-in-the-loop: unit tests and rov_firmware flying rov_sim hil (tests/hil)

@@ -4,7 +4,9 @@
 #   tests/run_tests.sh --sanitize   AddressSanitizer + UBSan build in build-asan/ (unit, sitl)
 #   tests/run_tests.sh --fuzz       clang libFuzzer harnesses, FUZZ_SECONDS each (default 30)
 #   tests/run_tests.sh --format     clang-format check of our sources
-#   tests/run_tests.sh --cross      aarch64 cross build + unit tests under qemu, Cortex-M7 core
+#   tests/run_tests.sh --cross      cross tier: aarch64 build + unit tests under qemu, the arm64
+#                                   and armhf rov-firmware packages and their tests
+#                                   (tests/package/test_package.sh), Cortex-M7 core
 #                                   (tests/cross/run_cross.sh; deps: tests/cross/install_cross_deps.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,10 +20,11 @@ case "$mode" in
   "")
     cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_BUILD_BENCHMARKS=ON "${py_flag[@]}"
     cmake --build build-test -j"$jobs"
-    # Host tiers in parallel; then the real-SocketCAN tiers, one VM at a time. The VM suites
-    # run under software emulation on a shared machine: a timing miss there is retried once.
-    ctest --test-dir build-test --output-on-failure -j"$jobs" -LE '^vcan$'
-    ctest --test-dir build-test --output-on-failure -L '^vcan$' --repeat until-pass:2
+    # Host tiers in parallel; then the real-SocketCAN tiers (vcan, hil), one VM at a time and
+    # nothing else running. The VM suites run under software emulation on a shared machine:
+    # a timing miss there is retried once.
+    ctest --test-dir build-test --output-on-failure -j"$jobs" -LE '^(vcan|hil|hil_latency)$'
+    ctest --test-dir build-test --output-on-failure -L '^(vcan|hil)$' --repeat until-pass:2
     ;;
   --sanitize)
     # -O2 -g: sanitizers see the optimized code we ship, at a few times the normal run time
@@ -53,7 +56,7 @@ case "$mode" in
     CROSS_JOBS="$jobs" tests/cross/run_cross.sh
     ;;
   *)
-    echo "usage: tests/run_tests.sh [--sanitize|--fuzz|--format]" >&2
+    echo "usage: tests/run_tests.sh [--sanitize|--fuzz|--format|--cross]" >&2
     exit 2
     ;;
 esac

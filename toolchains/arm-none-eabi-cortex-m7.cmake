@@ -2,7 +2,7 @@
 # apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev
 # (the C++ headers; no libstdc++ library is linked, see core/baremetal/CMakeLists.txt).
 # Used by the separate project core/baremetal only (the host project needs an OS):
-#   cmake -S core/baremetal --preset cortex-m7 && cmake --build build-cortex-m7
+#   cmake -S core/baremetal --preset cortex-m7 && cmake --build build-cross-cortex-m7
 set(CMAKE_SYSTEM_NAME Generic)      # no OS
 set(CMAKE_SYSTEM_PROCESSOR cortex-m7)
 set(CMAKE_C_COMPILER arm-none-eabi-gcc)

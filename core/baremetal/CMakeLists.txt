@@ -2,7 +2,7 @@
 # instantiations, built freestanding with arm-none-eabi-g++. A project of its own (only
 # core/include and Eigen), so none of the host-only parts (HAL backends, simulator, tests)
 # is configured. From the repository root:
-#   cmake -S core/baremetal --preset cortex-m7 && cmake --build build-cortex-m7
+#   cmake -S core/baremetal --preset cortex-m7 && cmake --build build-cross-cortex-m7
 # (toolchains/arm-none-eabi-cortex-m7.cmake; tests/cross/run_cross.sh runs both).
 #
 # The build fails when

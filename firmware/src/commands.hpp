@@ -82,7 +82,7 @@ class CommandServer {
   std::string path_;
   std::array<Client, kMaxClients> clients_{};
   char line_[kLineMax] = {};
-  char reply_[1024] = {};
+  char reply_[2048] = {};
 };
 
 }  // namespace rov::fw

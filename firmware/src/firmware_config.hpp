@@ -1,6 +1,7 @@
 // rov_firmware's configuration file (TOML). firmware/rov_firmware.toml is the documented
-// example (and the default installed under /etc/rov). Every error names the file, the line
-// and the key; the firmware does not start on any error.
+// example (and, with the installed vehicle path, the package's
+// /etc/rov-firmware/rov_firmware.toml). Every error names the file, the line and the key;
+// the firmware does not start on any error.
 #pragma once
 
 #include <cstdint>
@@ -16,8 +17,8 @@ struct FirmwareConfig {
   rov::config::VehicleDescription vehicle;
   double rate_hz = 50.0;
   int realtime_priority = 80;  ///< SCHED_FIFO priority; 0: do not ask
-  std::string command_socket = "/run/rov/command.sock";
-  std::string telemetry_log = "/var/log/rov/telemetry.csv";
+  std::string command_socket = "/run/rov-firmware/command.sock";
+  std::string telemetry_log = "/var/log/rov-firmware/telemetry.csv";
   // [can]
   std::string can_interface = "can0";
   int node_id = 10;

@@ -19,13 +19,7 @@
 #include "rt_loop.hpp"
 #include "sd_notify.hpp"
 #include "telemetry.hpp"
-
-#ifndef ROV_VERSION
-#define ROV_VERSION "0.0.0"
-#endif
-#ifndef ROV_GIT_COMMIT
-#define ROV_GIT_COMMIT "unknown"
-#endif
+#include "version.hpp"
 
 namespace {
 
@@ -113,9 +107,9 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   notify.send("READY=1");
   std::fprintf(stderr, "rov_firmware: running at %.0f Hz on %s and %s, commands on %s\n", cfg.rate_hz,
                cfg.can_interface.c_str(), cfg.mru_device.c_str(), cfg.command_socket.c_str());
-  char extra[256] = {};
+  char extra[512] = {};
   std::int64_t prev_wake = 0;
-  std::int64_t last_watchdog = 0;
+  fw::WatchdogFeeder watchdog(notify.watchdog_ns());
   bool overran = false;
   while (!g_stop.load()) {
     const std::int64_t wake = sched.wait();
@@ -131,20 +125,23 @@ int run(const rov::fw::FirmwareConfig& cfg) {
       std::snprintf(
           extra, sizeof extra,
           "cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
-          "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu",
+          "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu can_eagain=%llu "
+          "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu",
           static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
           static_cast<unsigned long long>(st.missed_periods), static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
           static_cast<long long>(st.wake.percentile_ns(0.99) / 1000), static_cast<long long>(st.wake.max_ns() / 1000),
           static_cast<unsigned long long>(log.written()), static_cast<unsigned long long>(log.dropped()),
           static_cast<unsigned long long>(mru.counters().reopens),
-          static_cast<unsigned long long>(bus.counters().tx.enobufs));
+          static_cast<unsigned long long>(bus.counters().tx.enobufs),
+          static_cast<unsigned long long>(bus.counters().tx.eagain),
+          static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),
+          static_cast<unsigned long long>(bus.counters().tx.partial_transfers),
+          static_cast<unsigned long long>(bus.counters().rx.kernel_overflow));
       app.set_status_extra(extra);
     }
-    if (notify.watchdog_ns() > 0 && wake - last_watchdog > notify.watchdog_ns() / 4) {
-      notify.send("WATCHDOG=1");
-      last_watchdog = wake;
-    }
     overran = sched.end_cycle(wake);
+    // Only here, after a completed cycle: a stalled loop stops feeding (sd_notify.hpp).
+    if (watchdog.due(wake, sched.stats().cycles)) notify.send("WATCHDOG=1");
   }
   notify.send("STOPPING=1");
   const auto zero = app.send_zero();
@@ -154,13 +151,20 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   const auto& st = sched.stats();
   std::fprintf(stderr,
                "rov_firmware: stopped (zero command %s); %llu cycles, %llu overruns, %llu missed periods, wake latency "
-               "p50 %lld us p99 %lld us max %lld us; log %llu records, %llu dropped\n",
+               "p50 %lld us p99 %lld us max %lld us; log %llu records, %llu dropped; can: %llu commands sent, %llu "
+               "transfers dropped (%llu partly sent), %llu ENOBUFS, %llu EAGAIN, %llu rx overflow\n",
                zero == hal::Status::kOk ? "sent" : "NOT sent", static_cast<unsigned long long>(st.cycles),
                static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.missed_periods),
                static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
                static_cast<long long>(st.wake.percentile_ns(0.99) / 1000),
                static_cast<long long>(st.wake.max_ns() / 1000), static_cast<unsigned long long>(log.written()),
-               static_cast<unsigned long long>(log.dropped()));
+               static_cast<unsigned long long>(log.dropped()),
+               static_cast<unsigned long long>(bus.counters().tx.raw_commands),
+               static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),
+               static_cast<unsigned long long>(bus.counters().tx.partial_transfers),
+               static_cast<unsigned long long>(bus.counters().tx.enobufs),
+               static_cast<unsigned long long>(bus.counters().tx.eagain),
+               static_cast<unsigned long long>(bus.counters().rx.kernel_overflow));
   return zero == hal::Status::kOk ? 0 : 1;
 }
 
@@ -172,7 +176,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {
-    std::printf("rov_firmware %s (commit %s)\n", ROV_VERSION, ROV_GIT_COMMIT);
+    std::printf("rov_firmware %s (commit %s)\n", rov::fw::firmware_version(), rov::fw::firmware_commit());
     return 0;
   }
   if (argc != 3 || (std::strcmp(argv[1], "--config") != 0 && std::strcmp(argv[1], "--check-config") != 0)) {

@@ -2,6 +2,7 @@
 //   rov_sim paper   --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]
 //   rov_sim nyquist --out DIR [--no-plot]
 //   rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]
+//   rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S] [--command-socket PATH]
 // Usage errors print one line to stderr and exit 2 before any file is created.
 #include <spawn.h>
 #include <sys/wait.h>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "atomic_file.hpp"
+#include "hil_main.hpp"
 #include "nyquist.hpp"
 #include "paper.hpp"
 #include "scenario.hpp"
@@ -30,7 +32,8 @@ using rov::sim::PaperSettings;
 constexpr const char* kUsage =
     "usage: rov_sim paper --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]\n"
     "       rov_sim nyquist --out DIR [--no-plot]\n"
-    "       rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]\n";
+    "       rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]\n"
+    "       rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S] [--command-socket PATH]\n";
 
 struct Options {
   std::string command;
@@ -243,6 +246,8 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stdout);
     return 0;
   }
+  if (argc >= 2 && std::strcmp(argv[1], "hil") == 0)
+    return rov::sim::hil::hil_main(argc, argv, ROV_SIM_DEFAULT_VEHICLE);
   Options o;
   if (auto err = parse(argc, argv, o)) {
     std::fprintf(stderr, "rov_sim: %s (rov_sim --help for usage)\n", err->message.c_str());

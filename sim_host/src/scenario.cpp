@@ -40,7 +40,8 @@ bool load_scenario(const std::string& path, ScenarioSpec& out, std::string& erro
     return false;
   }
   const toml::table& root = *r.root();
-  r.only_keys(root, "", {"scenario", "plant", "controller", "setpoint"});
+  // [hil] and [[fault]] belong to `rov_sim hil` (sim_host/hil/faults.hpp reads and checks them).
+  r.only_keys(root, "", {"scenario", "plant", "controller", "setpoint", "hil", "fault"});
   ScenarioSpec s;
   s.file = path;
   std::string vehicle_ref;

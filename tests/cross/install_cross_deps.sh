@@ -5,11 +5,15 @@
 #     for arm64 from Debian's multiarch archive (libgtest-dev:arm64, after
 #     `dpkg --add-architecture arm64`; it depends on nothing else of arm64, so no arm64 libc is
 #     installed next to the host's);
+#   - armhf Linux, package only: Debian's 32-bit cross g++ (rov_firmware is built for armhf
+#     and packaged; its tests need the --armhf extras below);
 #   - Cortex-M7: the Arm embedded toolchain, newlib (with newlib-nano and libnosys) and the
 #     C++ headers (libstdc++-arm-none-eabi-dev). The 300 MB libstdc++-arm-none-eabi-newlib,
-#     the C++ library itself, is not needed: the image links without libstdc++.
-#   tests/cross/install_cross_deps.sh            aarch64 and Cortex-M7
-#   tests/cross/install_cross_deps.sh --armhf    also 32-bit arm-linux-gnueabihf
+#     the C++ library itself, is not needed: the image links without libstdc++;
+#   - package tests (tests/package/): systemd (systemd-analyze verify of the unit) and
+#     dpkg-dev (dpkg-architecture, dpkg-shlibdeps for the native package).
+#   tests/cross/install_cross_deps.sh            the above
+#   tests/cross/install_cross_deps.sh --armhf    also GoogleTest for armhf (the full armhf test tier)
 # Idempotent: installs only what is missing, and runs apt-get update at most once.
 set -euo pipefail
 SUDO=""
@@ -19,11 +23,13 @@ arches=(arm64)
 packages=(
   cmake make libeigen3-dev libtomlplusplus-dev libgtest-dev                # as install_deps.sh
   g++-aarch64-linux-gnu qemu-user-static libgtest-dev:arm64                # aarch64 Linux
+  g++-arm-linux-gnueabihf                                                  # armhf Linux (package)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev    # Cortex-M7
+  systemd dpkg-dev                                                         # package tests
 )
 if [ "${1:-}" = "--armhf" ]; then
   arches+=(armhf)
-  packages+=(g++-arm-linux-gnueabihf libgtest-dev:armhf)
+  packages+=(libgtest-dev:armhf)
 elif [ -n "${1:-}" ]; then
   echo "usage: tests/cross/install_cross_deps.sh [--armhf]" >&2
   exit 2

@@ -17,8 +17,17 @@ rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
 rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp LIBS rov_sim_lib rov_config)
 target_compile_definitions(test_config PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-rov_add_gtest(test_firmware LABEL unit SOURCES firmware/test_firmware.cpp LIBS rov_firmware_lib)
+rov_add_gtest(test_firmware LABEL unit SOURCES firmware/test_firmware.cpp firmware/test_sd_notify.cpp
+  LIBS rov_firmware_lib)
 target_compile_definitions(test_firmware PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# --version's commit is refreshed at build time, and only when it changed
+# (firmware/cmake/git_version.cmake against a scratch git repository).
+add_test(NAME firmware_version_header
+  COMMAND ${CMAKE_COMMAND} -DSCRIPT=${PROJECT_SOURCE_DIR}/firmware/cmake/git_version.cmake
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/firmware_version_header
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/firmware/test_version_header.cmake)
+set_tests_properties(firmware_version_header PROPERTIES LABELS unit)
 
 # The build-time check of core/ must catch what it is for, and pass clean code.
 add_test(NAME core_check_catches_violations

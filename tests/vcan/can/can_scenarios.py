@@ -78,7 +78,9 @@ class Candump:
         before = raw_receivers()
         self.out = open(path, "w")
         # all data frames and all error frames (candump filter syntax, can-utils)
-        self.p = subprocess.Popen(["candump", "-L", f"{IFACE},0:0,#FFFFFFFF"], stdout=self.out,
+        # -d: candump reports frames the kernel dropped on its own socket (DROPCOUNT lines), so
+        # a frame missing from the log is known to be the observer's loss, not the sender's.
+        self.p = subprocess.Popen(["candump", "-d", "-L", f"{IFACE},0:0,#FFFFFFFF"], stdout=self.out,
                                   stderr=subprocess.DEVNULL)
         for _ in range(100):
             if before >= 0 and raw_receivers() > before:
@@ -93,7 +95,11 @@ class Candump:
         self.p.wait()
         self.out.close()
         frames = []
+        self.dropped = 0
         for line in open(self.path):
+            d = re.search(r"DROPCOUNT: dropped (\d+) CAN frame", line)
+            if d:
+                self.dropped += int(d.group(1))
             m = re.match(r"\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)", line)
             if m and m.group(2) == IFACE:
                 frames.append((float(m.group(1)), int(m.group(3), 16), bytes.fromhex(m.group(4)), len(m.group(3))))

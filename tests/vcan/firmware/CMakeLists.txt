@@ -1,7 +1,7 @@
-# rov_firmware itself on vcan0. Label vcan_wip: not yet reliable in the emulated VM (the Python
-# ESC node misses the 300 ms liveness under TCG), so it is not part of vcan_can_suite; run it with
-#   VCAN_RW_DIRS=$PWD tests/vcan/with_vcan.sh --vm -- ctest --test-dir build -L vcan_wip
-# Simulated MRU on a pty, dronecan ESC node, candump from outside.
+# rov_firmware itself on vcan0 (label vcan_inner: vcan_can_suite runs it in the same VM boot as the
+# thruster-bus tests). Simulated MRU on a pty, an ESC node whose frames the dronecan package
+# serializes, candump from outside. Alone:
+#   VCAN_RW_DIRS=$PWD tests/vcan/with_vcan.sh -- ctest --test-dir build -R vcan_firmware
 if(TARGET rov_firmware)
   add_test(NAME vcan_firmware
            COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/firmware_on_vcan.py
@@ -11,5 +11,5 @@ if(TARGET rov_firmware)
                    --can-scenarios ${PROJECT_SOURCE_DIR}/tests/vcan/can
                    --python ${ROV_TEST_PYTHON}
                    --workdir ${CMAKE_CURRENT_BINARY_DIR}/run)
-  set_tests_properties(vcan_firmware PROPERTIES LABELS vcan_wip SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 400)
+  set_tests_properties(vcan_firmware PROPERTIES LABELS vcan_inner SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 400)
 endif()

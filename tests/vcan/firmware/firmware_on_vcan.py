@@ -18,6 +18,7 @@ Checks (exit 0 pass, 1 fail, 77 skip without vcan0):
 import argparse
 import math
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -216,15 +217,36 @@ restoring_moment = [0.5, 0.5, 0.5]
     check(seen is not None and seen <= 0.300 + 0.100 + 0.040 + 0.060,
           f"silent ESC reported by status {seen if seen is None else round(seen * 1000)} ms after it stopped "
           "(bound 300 ms timeout + 100 ms node period + 2 loop periods + 60 ms command round trip)")
+    print("final status: " + command(sock, "status"), flush=True)
     fw.send_signal(15)
     rc = fw.wait(timeout=10)
     check(rc == 0, f"firmware exit status 0 after SIGTERM (got {rc})")
     frames = dump.stop()
     esc.kill()
     mru.running = False
-    xfers = [x for x in cs.transfers(frames, 1030, 10) if "msg" in x]
-    errors = [x for x in cs.transfers(frames, 1030, 10) if "error" in x]
-    check(not errors or len(errors) <= 1, f"RawCommand transfers reassemble (errors: {errors[:2]})")
+    all_x = cs.transfers(frames, 1030, 10)
+    xfers = [x for x in all_x if "msg" in x]
+    errors = [x for x in all_x if "error" in x]
+    summary = [l for l in err_lines if "stopped" in l]
+    m = re.search(r"; (\d+) cycles.*can: (\d+) commands sent, (\d+) transfers dropped \((\d+) partly sent\)",
+                  summary[0]) if summary else None
+    check(m is not None, f"firmware's stop line names its cycles and CAN send counts: {summary[:1]}")
+    cycles, sent, dropped, partial = (int(g) for g in m.groups()) if m else (-1, -1, -1, -1)
+    print(f"bus: {len(xfers)} complete RawCommand transfers, {len(errors)} incomplete; firmware: {cycles} cycles, "
+          f"{sent} sent, {dropped} dropped ({partial} partly sent); candump's own socket dropped {dump.dropped} frames",
+          flush=True)
+    # Under the emulated VM the device queue can refuse a frame (ENOBUFS): the firmware then abandons
+    # that transfer (it never queues a stale setpoint), so a partly sent transfer shows as incomplete.
+    if dump.dropped == 0:
+        check(len(errors) <= partial, f"every incomplete transfer on the bus is one the firmware abandoned "
+              f"({len(errors)} incomplete, {partial} partly sent)")
+        check(len(xfers) == sent, f"every RawCommand the firmware sent is on the bus, reassembled with its CRC "
+              f"({len(xfers)} vs {sent})")
+    else:
+        check(len(xfers) + dump.dropped >= sent, "RawCommands seen plus frames candump lost cover what was sent")
+    # One transfer per cycle plus the zero command at stop; a cycle whose transfer was abandoned counts.
+    check(abs(sent + dropped - (cycles + 1)) <= 1, f"one RawCommand per loop cycle ({sent} sent + {dropped} "
+          f"dropped vs {cycles} cycles + the zero at stop)")
 
     def window(lo, hi):
         return [x for x in xfers if lo <= x["t"] <= hi]
@@ -248,11 +270,7 @@ restoring_moment = [0.5, 0.5, 0.5]
     last = xfers[-1] if xfers else None
     check(last is not None and all(v == 0 for v in cs.cmd_list(last["msg"])), "last RawCommand on the bus is zero")
     rows = sum(1 for _ in open(os.path.join(wd, "telemetry.csv"))) - 1
-    summary = [l for l in err_lines if "stopped" in l]
-    cycles = int(summary[0].split(";")[1].split()[0]) if summary else -1
-    check(bool(summary) and rows == cycles, f"telemetry rows {rows} == loop cycles {cycles} (nothing lost)")
-    total = len(xfers)
-    check(summary and abs(total - cycles) <= 3, f"one RawCommand per loop cycle on the bus ({total} vs {cycles})")
+    check(rows == cycles, f"telemetry rows {rows} == loop cycles {cycles} (nothing lost)")
     print(f"{'FAILED: ' + '; '.join(failures) if failures else 'all checks passed'}")
     return 1 if failures else 0
 

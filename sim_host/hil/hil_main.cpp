@@ -1,0 +1,99 @@
+// rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S]
+//             [--command-socket PATH]
+// See hil_sim.hpp. Bad flags or files: one line on stderr, exit 2, nothing opened.
+#include "hil_main.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "faults.hpp"
+#include "hil_sim.hpp"
+#include "scenario.hpp"
+
+namespace rov::sim::hil {
+
+namespace {
+
+int usage(const std::string& msg) {
+  std::fprintf(stderr, "rov_sim hil: %s\n", msg.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int hil_main(int argc, char** argv, const char* default_vehicle) {
+  HilOptions o;
+  std::string scenario;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--can" || a == "--mru" || a == "--scenario" || a == "--out" || a == "--command-socket" ||
+        a == "--duration") {
+      if (!has_value || argv[i + 1][0] == '\0') return usage(a + " needs a value");
+      const std::string v = argv[++i];
+      if (a == "--can") o.can_interface = v;
+      if (a == "--mru") o.mru_link = v;
+      if (a == "--scenario") scenario = v;
+      if (a == "--out") o.out_dir = v;
+      if (a == "--command-socket") o.command_socket = v;
+      if (a == "--duration") {
+        errno = 0;
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || errno != 0 || !std::isfinite(d) || !(d > 0.0) || d > 1e5) {
+          return usage("--duration needs a number of seconds in (0, 100000]");
+        }
+        o.duration_s = d;
+      }
+    } else {
+      return usage("unknown option '" + a + "'");
+    }
+  }
+  if (o.can_interface.empty()) return usage("--can IFACE is required");
+  if (o.mru_link.empty()) return usage("--mru PATH is required");
+  ScenarioSpec spec;
+  HilSpec hil;
+  std::string err;
+  if (!scenario.empty()) {
+    if (!load_scenario(scenario, spec, err)) return usage(err);
+  } else {
+    // No scenario: the default vehicle at rest, level, at 2 m, until stopped or --duration.
+    spec.file = "(none)";
+    spec.name = "hil";
+    if (!rov::config::load_vehicle(default_vehicle, spec.vehicle, err)) return usage(err);
+    spec.thruster_time_constant_scale.assign(spec.vehicle.thrusters.size(), 1.0);
+    spec.initial_pose = {0.0, 0.0, 2.0, 0.0, 0.0, 0.0};
+    spec.duration_s = 1e5;
+  }
+  std::size_t esc_count = 0;
+  for (const auto& t : spec.vehicle.thrusters) {
+    if (t.esc_index + 1 > static_cast<int>(esc_count)) esc_count = static_cast<std::size_t>(t.esc_index + 1);
+  }
+  if (!scenario.empty() && !load_hil_spec(scenario, esc_count, hil, err)) return usage(err);
+  if (!o.command_socket.empty()) {
+    for (const auto& sp : spec.setpoints) {
+      if (std::fabs(sp.pose[3]) > 1e-9 || std::fabs(sp.pose[4]) > 1e-9) {
+        std::fprintf(stderr,
+                     "rov_sim hil: warning: the firmware holds roll and pitch level; the roll/pitch of set-point at "
+                     "%.2f s cannot be commanded and is ignored\n",
+                     sp.t_s);
+        break;
+      }
+    }
+  }
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "rov_sim hil: cannot create %s: %s\n", o.out_dir.c_str(), ec.message().c_str());
+      return 1;
+    }
+  }
+  return run_hil(o, spec, hil);
+}
+
+}  // namespace rov::sim::hil

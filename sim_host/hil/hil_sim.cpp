@@ -1,0 +1,556 @@
+#include "hil_sim.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <thread>
+#include <vector>
+
+#include "atomic_file.hpp"
+#include "esc_bus.hpp"
+#include "mru_out.hpp"
+#include "rov/config/six_dof.hpp"
+#include "rov/core/allocation.hpp"
+#include "vehicle_plant.hpp"
+
+namespace rov::sim::hil {
+
+namespace {
+
+namespace dc = rov::dronecan;
+
+constexpr std::int64_t kMruPeriodNs = 20'000'000;  // 50 Hz
+constexpr double kMaxSubstepS = 0.002;
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+std::int64_t now_ns(clockid_t c) {
+  timespec ts{};
+  ::clock_gettime(c, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+std::int64_t mono_ns() { return now_ns(CLOCK_MONOTONIC); }
+
+timespec to_timespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  return ts;
+}
+
+void sleep_until(std::int64_t t_ns) {
+  const timespec ts = to_timespec(t_ns);
+  while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && !g_stop.load()) {
+  }
+}
+
+/// One command line to the firmware's socket (one connection, several lines, one reply line
+/// each). Empty string on a connection failure.
+std::string send_lines(const std::string& path, const std::vector<std::string>& lines) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return {};
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (path.size() >= sizeof addr.sun_path) {
+    ::close(fd);
+    return {};
+  }
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return {};
+  }
+  timeval tv{};
+  tv.tv_sec = 5;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string all;
+  for (const auto& l : lines) all += l + "\n";
+  if (::send(fd, all.data(), all.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(all.size())) {
+    ::close(fd);
+    return {};
+  }
+  std::string reply;
+  std::size_t got = 0;
+  char buf[4096];
+  while (got < lines.size()) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    reply.append(buf, static_cast<std::size_t>(n));
+    got = static_cast<std::size_t>(std::count(reply.begin(), reply.end(), '\n'));
+  }
+  ::close(fd);
+  return reply;
+}
+
+double wrap360(double deg) {
+  double h = std::fmod(deg, 360.0);
+  if (h < 0.0) h += 360.0;
+  return h;
+}
+
+/// The operator: arms the firmware at arm_at_s, then sends each set-point's heading at its
+/// time. A heading change beyond 170 deg goes as several `heading` lines in one write (the
+/// firmware takes the nearest equivalent angle per line and reads up to 4 lines per cycle,
+/// so they land in one cycle): the continuous reference follows the set-point's yaw.
+class Operator {
+ public:
+  Operator(std::string socket_path, const ScenarioSpec& spec, double arm_at_s, std::int64_t start_ns)
+      : path_(std::move(socket_path)), spec_(spec), arm_at_s_(arm_at_s), start_ns_(start_ns) {}
+
+  void run() {
+    sleep_until(start_ns_ + static_cast<std::int64_t>(arm_at_s_ * 1e9));
+    const std::int64_t give_up = mono_ns() + 60'000'000'000;
+    while (!g_stop.load() && !stop_.load() && mono_ns() < give_up) {
+      (void)send_lines(path_, {"clear"});
+      const std::int64_t t = mono_ns();
+      const std::string r = send_lines(path_, {"arm"});
+      if (r.rfind("ok armed", 0) == 0) {
+        t0_ns_.store(t);
+        std::printf("rov_sim hil: armed the firmware (scenario time 0)\n");
+        std::fflush(stdout);
+        break;
+      }
+      if (!r.empty()) last_reply_ = r;
+      ::usleep(200'000);
+    }
+    const std::int64_t t0 = t0_ns_.load();
+    if (t0 == 0) return;
+    double ref_deg = spec_.initial_pose[5] * kRadToDeg;
+    for (const auto& sp : spec_.setpoints) {
+      const double yaw_deg = sp.pose[5] * kRadToDeg;
+      sleep_until(t0 + static_cast<std::int64_t>(sp.t_s * 1e9));
+      if (g_stop.load() || stop_.load()) return;
+      const double delta = yaw_deg - ref_deg;
+      if (std::fabs(delta) < 1e-9) continue;
+      const int parts = static_cast<int>(std::ceil(std::fabs(delta) / 170.0));
+      std::vector<std::string> lines;
+      for (int k = 1; k <= parts; ++k) {
+        char line[64];
+        std::snprintf(line, sizeof line, "heading %.4f", wrap360(ref_deg + delta * k / parts));
+        lines.emplace_back(line);
+      }
+      (void)send_lines(path_, lines);
+      ref_deg = yaw_deg;
+    }
+  }
+  void stop() { stop_.store(true); }
+  [[nodiscard]] std::int64_t t0_ns() const { return t0_ns_.load(); }
+  [[nodiscard]] const std::string& last_reply() const { return last_reply_; }
+
+ private:
+  std::string path_;
+  const ScenarioSpec& spec_;
+  double arm_at_s_;
+  std::int64_t start_ns_;
+  std::atomic<std::int64_t> t0_ns_{0};
+  std::atomic<bool> stop_{false};
+  std::string last_reply_;
+};
+
+std::uint32_t xorshift(std::uint32_t& s) {
+  s ^= s << 13;
+  s ^= s >> 17;
+  s ^= s << 5;
+  return s;
+}
+
+struct MruRow {
+  std::int64_t mono_ns, real_ns;
+  int state;
+};
+struct CmdRow {
+  std::int64_t mono_ns;
+  int all_zero;
+  int count;
+};
+
+}  // namespace
+
+int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil) {
+  const auto& veh = spec.vehicle;
+  const std::size_t p = veh.thrusters.size();
+  if (p == 0 || p > kMaxEscs) {
+    std::fprintf(stderr, "rov_sim hil: the vehicle needs 1..8 thrusters\n");
+    return 1;
+  }
+  // The simulated vehicle, as run_scenario builds it.
+  core::VehicleParams<double> plant_params = veh.params;
+  plant_params.mass_kg *= spec.plant_mass_scale;
+  plant_params.weight_n *= spec.plant_mass_scale;
+  std::vector<PlantThruster> pts;
+  EscNodesConfig ec;
+  ec.node_base = hil.esc_node_base;
+  ec.timeout_ns = static_cast<std::int64_t>(hil.esc_timeout_s * 1e9);
+  std::array<int, kMaxEscs> esc_of{};  // thruster -> ESC index
+  std::size_t esc_count = 0;
+  for (std::size_t j = 0; j < p; ++j) {
+    const auto& t = veh.thrusters[j];
+    if (t.esc_index < 0 || static_cast<std::size_t>(t.esc_index) >= kMaxEscs) {
+      std::fprintf(stderr, "rov_sim hil: thruster %zu: esc_index %d outside 0..7\n", j + 1, t.esc_index);
+      return 1;
+    }
+    PlantThruster pt;
+    pt.column = core::thruster_column<double>(Eigen::Vector3d(t.position_m[0], t.position_m[1], t.position_m[2]),
+                                              Eigen::Vector3d(t.direction[0], t.direction[1], t.direction[2]));
+    pt.curve = config::thrust_curve(t);
+    pt.time_constant_s = t.time_constant_s * spec.thruster_time_constant_scale[j];
+    pts.push_back(pt);
+    esc_of[j] = t.esc_index;
+    ec.curves[static_cast<std::size_t>(t.esc_index)] = pt.curve;
+    esc_count = std::max(esc_count, static_cast<std::size_t>(t.esc_index) + 1);
+  }
+  ec.esc_count = esc_count;
+  VehiclePlant plant(plant_params, pts);
+  Eigen::Matrix<double, 6, 1> eta0;
+  for (int i = 0; i < 6; ++i) eta0(i) = spec.initial_pose[static_cast<std::size_t>(i)];
+  plant.set_state(eta0, Eigen::Matrix<double, 6, 1>::Zero());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> B(6, static_cast<Eigen::Index>(p));
+  for (std::size_t j = 0; j < p; ++j) B.col(static_cast<Eigen::Index>(j)) = pts[j].column;
+
+  EscNodes nodes(ec);
+  EscBus bus;
+  if (const char* e = bus.open(opt.can_interface.c_str()); *e != '\0') {
+    std::fprintf(stderr, "rov_sim hil: CAN %s: %s\n", opt.can_interface.c_str(), e);
+    return 1;
+  }
+  MruOut mru;
+  if (auto e = mru.open(opt.mru_link); !e.empty()) {
+    std::fprintf(stderr, "rov_sim hil: MRU: %s\n", e.c_str());
+    return 1;
+  }
+  std::printf("rov_sim hil: MRU on %s%s%s, ESC nodes %d..%d on %s\n", mru.slave_path().c_str(),
+              opt.mru_link.empty() ? "" : " linked at ", opt.mru_link.c_str(), hil.esc_node_base,
+              hil.esc_node_base + static_cast<int>(esc_count) - 1, opt.can_interface.c_str());
+  std::fflush(stdout);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  const double duration = opt.duration_s >= 0.0 ? opt.duration_s : spec.duration_s;
+  const std::int64_t start = mono_ns();
+  const std::int64_t real_offset = now_ns(CLOCK_REALTIME) - mono_ns();  // realtime = mono + offset
+  Operator op(opt.command_socket, spec, hil.arm_at_s, start);
+  std::thread op_thread;
+  if (!opt.command_socket.empty()) op_thread = std::thread([&op] { op.run(); });
+  auto t0_ns = [&]() -> std::int64_t { return opt.command_socket.empty() ? start : op.t0_ns(); };
+
+  // Logs, preallocated.
+  const std::size_t ncols = 1 + 6 + 6 + 6 + 6 + 6 + 2 * p + 22 + 6 + 1;
+  const auto max_rows = static_cast<std::size_t>(duration / 0.02) + 16;
+  std::vector<double> rows;
+  rows.reserve(ncols * max_rows);
+  std::vector<MruRow> mru_log;
+  mru_log.reserve(max_rows + static_cast<std::size_t>(hil.arm_at_s * 50.0) + 3100);
+  std::vector<CmdRow> cmd_log;
+  cmd_log.reserve(2 * mru_log.capacity());
+
+  std::int64_t plant_t = start;
+  std::array<double, VehiclePlant::kMaxThrusters> u{};
+  std::array<double, VehiclePlant::kMaxThrusters> fc{};  // thrust the ESCs are driving toward [N]
+  std::int64_t next_mru = start + kMruPeriodNs;
+  const auto esc_period = static_cast<std::int64_t>(1e9 / hil.esc_rate_hz);
+  std::array<std::int64_t, kMaxEscs> next_status{};
+  for (std::size_t e = 0; e < esc_count; ++e)
+    next_status[e] = start + esc_period * static_cast<std::int64_t>(e) / static_cast<std::int64_t>(esc_count);
+  std::int64_t next_node = start;
+  std::int64_t next_flood = 0;
+  std::uint64_t mru_missed = 0, flood_sent = 0;
+  bool have_frozen = false;
+  MruValues frozen{};
+  std::uint32_t rng = 0x12345678U;
+  bool failed_arm = false;
+
+  auto scen_t = [&](std::int64_t t) {
+    const std::int64_t z = t0_ns();
+    return z == 0 ? -1.0 : static_cast<double>(t - z) * 1e-9;
+  };
+  auto fault_on = [&](FaultKind k, double t, int esc = -1) -> const Fault* {
+    for (const auto& f : hil.faults)
+      if (f.kind == k && (esc < 0 || f.esc == esc) && f.active(t)) return &f;
+    return nullptr;
+  };
+  auto advance_to = [&](std::int64_t t) {
+    while (plant_t < t) {
+      const std::int64_t step = std::min<std::int64_t>(t - plant_t, 100'000'000);
+      const double h = static_cast<double>(step) * 1e-9;
+      plant.advance(h, std::max(1, static_cast<int>(std::ceil(h / kMaxSubstepS))));
+      plant_t += step;
+    }
+  };
+  // Latches the thrusters' commands at time t: the ESC's command (or timeout), then faults.
+  auto latch = [&](std::int64_t t) {
+    const double st = scen_t(t);
+    for (std::size_t j = 0; j < p; ++j) {
+      const auto e = static_cast<std::size_t>(esc_of[j]);
+      double f = nodes.commanded_thrust(e, t);
+      double uj = f == 0.0 ? 0.0 : std::clamp(raw_to_normalized(nodes.last_raw(e)), -1.0, 1.0);
+      if (st >= 0.0) {
+        if (fault_on(FaultKind::kEscSilent, st, esc_of[j]) != nullptr) {
+          f = 0.0;
+          uj = 0.0;
+        } else if (const Fault* s = fault_on(FaultKind::kEscStuck, st, esc_of[j])) {
+          uj = pts[j].curve.command(s->thrust_n);
+          f = pts[j].curve.thrust(uj);
+        }
+      }
+      u[j] = uj;
+      fc[j] = f;
+    }
+    plant.command(u);
+  };
+
+  bool done = false;
+  while (!g_stop.load() && !done) {
+    std::int64_t deadline = std::min(next_mru, next_node);
+    for (std::size_t e = 0; e < esc_count; ++e) deadline = std::min(deadline, next_status[e]);
+    if (next_flood != 0) deadline = std::min(deadline, next_flood);
+    // Wait for RawCommands until the next deadline.
+    for (;;) {
+      const std::int64_t now = mono_ns();
+      if (now >= deadline || g_stop.load()) break;
+      pollfd pfd{bus.fd(), POLLIN, 0};
+      const timespec rel = to_timespec(deadline - now);
+      const int r = ::ppoll(&pfd, 1, &rel, nullptr);
+      if (r > 0 && (pfd.revents & POLLIN) != 0) {
+        bus.drain(nodes, [&](std::int64_t stamp) {
+          advance_to(stamp);
+          latch(stamp);
+          bool zero = true;
+          for (std::size_t e = 0; e < esc_count; ++e) zero = zero && nodes.last_raw(e) == 0;
+          if (cmd_log.size() < cmd_log.capacity())
+            cmd_log.push_back(CmdRow{stamp, zero ? 1 : 0, static_cast<int>(nodes.commands())});
+        });
+      } else if (r == 0) {
+        sleep_until(deadline);  // ppoll may return a little early
+      }
+    }
+    if (g_stop.load()) break;
+    const std::int64_t now = mono_ns();
+    advance_to(now);
+    latch(now);
+    const double st = scen_t(now);
+    if (!opt.command_socket.empty() && op.t0_ns() == 0 &&
+        now - start > static_cast<std::int64_t>((hil.arm_at_s + 60.0) * 1e9)) {
+      failed_arm = true;
+      break;
+    }
+    if (st >= duration) done = true;
+
+    // Bus flood.
+    const Fault* flood = st >= 0.0 ? fault_on(FaultKind::kBusFlood, st) : nullptr;
+    if (flood != nullptr) {
+      const auto period = static_cast<std::int64_t>(1e9 / flood->rate_hz);
+      if (next_flood == 0) next_flood = now;
+      int burst = 0;
+      while (next_flood <= now && burst < 64) {
+        dc::CanFrame f{};
+        dc::MessageId id;
+        id.priority = static_cast<std::uint8_t>(flood->priority);
+        id.data_type_id = 20000;  // not a type the firmware listens to
+        id.source_node_id = 99;
+        (void)dc::compose_message_id(id, f.id);
+        f.len = 8;
+        for (int k = 0; k < 7; ++k) f.data[k] = static_cast<std::uint8_t>(xorshift(rng));
+        f.data[7] = dc::make_tail(true, true, false, static_cast<std::uint8_t>(flood_sent & 31U));
+        (void)bus.send(&f, 1);
+        ++flood_sent;
+        next_flood += period;
+        ++burst;
+      }
+      if (next_flood <= now) next_flood = now + period;  // could not keep up: skip
+    } else {
+      next_flood = 0;
+    }
+
+    // ESC telemetry.
+    for (std::size_t e = 0; e < esc_count; ++e) {
+      if (now < next_status[e]) continue;
+      next_status[e] += esc_period;
+      if (next_status[e] <= now) next_status[e] = now + esc_period;
+      if (st >= 0.0 && fault_on(FaultKind::kEscSilent, st, static_cast<int>(e)) != nullptr) continue;
+      double thrust = 0.0;
+      for (std::size_t j = 0; j < p; ++j)
+        if (static_cast<std::size_t>(esc_of[j]) == e) thrust = plant.thrust(j);
+      dc::CanFrame frames[dc::kEscStatusFrames];
+      const std::size_t n = nodes.esc_status_frames(e, thrust, frames, dc::kEscStatusFrames);
+      (void)bus.send(frames, n);
+    }
+    if (now >= next_node) {
+      next_node += 1'000'000'000;
+      for (std::size_t e = 0; e < esc_count; ++e) {
+        if (st >= 0.0 && fault_on(FaultKind::kEscSilent, st, static_cast<int>(e)) != nullptr) continue;
+        dc::CanFrame f[1];
+        const auto up = static_cast<std::uint32_t>((now - start) / 1'000'000'000);
+        (void)bus.send(f, nodes.node_status_frame(e, up, f, 1));
+      }
+    }
+
+    // MRU telegrams.
+    if (now >= next_mru) {
+      next_mru += kMruPeriodNs;
+      if (next_mru <= now) {  // the loop was late by a whole period: skip, never bunch
+        const std::int64_t behind = (now - next_mru) / kMruPeriodNs + 1;
+        mru_missed += static_cast<std::uint64_t>(behind);
+        next_mru += behind * kMruPeriodNs;
+      }
+      MruValues v = mru_values(plant.eta(), plant.nu(), eta0(2));
+      int state = 0;
+      char buf[256];
+      std::size_t n = 0;
+      if (st >= 0.0 && fault_on(FaultKind::kMruSilent, st) != nullptr) {
+        state = 1;
+      } else if (st >= 0.0 && fault_on(FaultKind::kMruGarbage, st) != nullptr) {
+        state = 2;
+        // A sentence with a wrong checksum, then binary noise.
+        n = format_psxn_pair(v, buf, sizeof buf);
+        if (n > 8) buf[n - 4] = buf[n - 4] == '0' ? '1' : '0';
+        for (int k = 0; k < 40 && n < sizeof buf; ++k) buf[n++] = static_cast<char>(xorshift(rng) & 0xFFU);
+      } else {
+        if (st >= 0.0 && fault_on(FaultKind::kMruFrozen, st) != nullptr) {
+          if (!have_frozen) frozen = v;
+          have_frozen = true;
+          v = frozen;
+          state = 3;
+        } else {
+          have_frozen = false;
+        }
+        n = format_psxn_pair(v, buf, sizeof buf);
+      }
+      if (n > 0) (void)mru.write(buf, n);
+      const std::int64_t written = mono_ns();
+      if (mru_log.size() < mru_log.capacity()) mru_log.push_back(MruRow{written, written + real_offset, state});
+      // CSV row at each tick from scenario time 0.
+      if (st >= 0.0 && rows.size() + ncols <= rows.capacity()) {
+        const auto& eta = plant.eta();
+        const auto& nu = plant.nu();
+        const double nan = std::nan("");
+        rows.push_back(st);
+        for (int i = 0; i < 6; ++i) rows.push_back(eta(i));
+        for (int i = 0; i < 6; ++i) rows.push_back(nan);  // x_d: the firmware's, not known here
+        for (int i = 0; i < 6; ++i) rows.push_back(nu(i));
+        Eigen::VectorXd fcv(static_cast<Eigen::Index>(p)), fv(static_cast<Eigen::Index>(p));
+        for (std::size_t j = 0; j < p; ++j) {
+          fcv(static_cast<Eigen::Index>(j)) = fc[j];
+          fv(static_cast<Eigen::Index>(j)) = plant.thrust(j);
+        }
+        const Eigen::Matrix<double, 6, 1> tau_c = B * fcv;
+        const Eigen::Matrix<double, 6, 1> tau = B * fv;
+        for (int i = 0; i < 6; ++i) rows.push_back(tau_c(i));
+        for (int i = 0; i < 6; ++i) rows.push_back(tau(i));
+        for (std::size_t j = 0; j < p; ++j) rows.push_back(fc[j]);
+        for (std::size_t j = 0; j < p; ++j) rows.push_back(plant.thrust(j));
+        for (int k = 0; k < 22 + 6 + 1; ++k) rows.push_back(nan);
+      }
+    }
+    if (plant.singular() || !plant.eta().allFinite()) {
+      std::fprintf(stderr, "rov_sim hil: the simulated vehicle diverged or reached pitch +-90 deg\n");
+      break;
+    }
+  }
+  op.stop();
+  if (op_thread.joinable()) op_thread.join();
+
+  // Latency: MRU telegram written -> first RawCommand received after it (same clock).
+  std::vector<double> lat_ms;
+  std::size_t c = 0;
+  for (const auto& m : mru_log) {
+    if (m.state != 0) continue;
+    while (c < cmd_log.size() && cmd_log[c].mono_ns <= m.mono_ns) ++c;
+    if (c < cmd_log.size() && cmd_log[c].mono_ns - m.mono_ns < 3 * kMruPeriodNs)
+      lat_ms.push_back(static_cast<double>(cmd_log[c].mono_ns - m.mono_ns) * 1e-6);
+  }
+  std::sort(lat_ms.begin(), lat_ms.end());
+  auto pct = [&](double q) {
+    return lat_ms.empty() ? std::nan("") : lat_ms[static_cast<std::size_t>(q * static_cast<double>(lat_ms.size() - 1))];
+  };
+  std::printf(
+      "rov_sim hil: %zu telegrams (%llu periods missed, %llu line flushes), %llu RawCommands (%u frames dropped by the "
+      "codec), %llu flood frames, %llu CAN tx refused; telegram -> RawCommand latency p50 %.2f ms p99 %.2f ms max "
+      "%.2f ms over %zu telegrams\n",
+      mru_log.size(), static_cast<unsigned long long>(mru_missed), static_cast<unsigned long long>(mru.flushes()),
+      static_cast<unsigned long long>(nodes.commands()), nodes.rx_stats().dropped,
+      static_cast<unsigned long long>(flood_sent), static_cast<unsigned long long>(bus.counters().tx_enobufs), pct(0.5),
+      pct(0.99), lat_ms.empty() ? std::nan("") : lat_ms.back(), lat_ms.size());
+  std::fflush(stdout);
+
+  int rc = 0;
+  if (failed_arm) {
+    std::fprintf(stderr, "rov_sim hil: the firmware did not arm on %s (last reply: %s)\n", opt.command_socket.c_str(),
+                 op.last_reply().c_str());
+    rc = 1;
+  }
+  if (!opt.out_dir.empty()) {
+    const std::string base = opt.out_dir + "/" + spec.name;
+    ScenarioResult res;
+    auto& cols = res.columns;
+    cols.emplace_back("t");
+    const char* eta_names[6] = {"x", "y", "z", "phi", "theta", "psi"};
+    const char* nu_names[6] = {"u", "v", "w", "p", "q", "r"};
+    const char* w_names[6] = {"X", "Y", "Z", "K", "M", "N"};
+    for (auto nm : eta_names) cols.emplace_back(nm);
+    for (auto nm : eta_names) cols.push_back(std::string(nm) + "_d");
+    for (auto nm : nu_names) cols.emplace_back(nm);
+    for (auto nm : w_names) cols.push_back(std::string("tau_c_") + nm);
+    for (auto nm : w_names) cols.push_back(std::string("tau_") + nm);
+    for (std::size_t j = 0; j < p; ++j) cols.push_back("f_c_" + std::to_string(j + 1));
+    for (std::size_t j = 0; j < p; ++j) cols.push_back("f_" + std::to_string(j + 1));
+    const char* groups[3] = {"M", "DL", "DQ"};
+    for (auto g : groups)
+      for (int i = 1; i <= 6; ++i) cols.push_back(std::string("th_") + g + std::to_string(i) + std::to_string(i));
+    for (const char* nm : {"th_WmB", "th_BGx", "th_BGy", "th_BGz"}) cols.emplace_back(nm);
+    for (auto nm : w_names) cols.push_back(std::string("f_a_") + nm);
+    cols.emplace_back("desat");
+    for (std::size_t r = 0; r + ncols <= rows.size(); r += ncols)
+      res.rows.emplace_back(rows.begin() + static_cast<std::ptrdiff_t>(r),
+                            rows.begin() + static_cast<std::ptrdiff_t>(r + ncols));
+    std::string err = write_scenario_csv(base + ".csv", res);
+    if (err.empty()) {
+      AtomicFile f(base + "_mru.csv");
+      if (f.ok()) {
+        std::fprintf(f.get(), "mono_ns,real_ns,state\n");
+        for (const auto& m : mru_log)
+          std::fprintf(f.get(), "%lld,%lld,%d\n", static_cast<long long>(m.mono_ns), static_cast<long long>(m.real_ns),
+                       m.state);
+        err = f.commit();
+      } else {
+        err = f.error();
+      }
+    }
+    if (err.empty()) {
+      AtomicFile f(base + "_cmd.csv");
+      if (f.ok()) {
+        std::fprintf(f.get(), "mono_ns,real_ns,all_zero,count\n");
+        for (const auto& m : cmd_log)
+          std::fprintf(f.get(), "%lld,%lld,%d,%d\n", static_cast<long long>(m.mono_ns),
+                       static_cast<long long>(m.mono_ns + real_offset), m.all_zero, m.count);
+        err = f.commit();
+      } else {
+        err = f.error();
+      }
+    }
+    if (!err.empty()) {
+      std::fprintf(stderr, "rov_sim hil: %s\n", err.c_str());
+      rc = 1;
+    }
+  }
+  mru.close();
+  return rc;
+}
+
+}  // namespace rov::sim::hil

@@ -1,0 +1,39 @@
+// The real-time loop of `rov_sim hil`: the simulated vehicle (sim_host/plant, 6-DOF Fossen
+// model, per-thruster lag and saturation) flown by a real rov_firmware through SocketCAN
+// (ESC nodes, esc_bus.hpp) and a pseudo-terminal (the MRU, mru_out.hpp).
+//
+// Timing (CLOCK_MONOTONIC): MRU telegrams at 50 Hz on absolute deadlines
+// (clock_nanosleep TIMER_ABSTIME after a ppoll on the CAN socket); between them the loop
+// sleeps in ppoll and takes each RawCommand as it arrives: the plant is integrated up to
+// the frame's receive time with the previous commands, then the new ones are latched
+// (RK4 substeps of at most 2 ms; the thrust lag solved exactly). So the plant sees each
+// command from the instant it was on the bus, not from the next 20 ms tick.
+//
+// Output (in --out DIR, written at the end): NAME.csv in the scenario schema (one row per
+// MRU tick from scenario time 0; columns the simulator cannot know, the firmware's
+// reference model x_d, theta^, f_a and desat, are nan), NAME_mru.csv (one row per MRU tick:
+// mono_ns, real_ns stamped after write() returned, state 0 written / 1 silent / 2 garbage /
+// 3 frozen) and NAME_cmd.csv (one row per RawCommand: its receive time mono_ns, real_ns,
+// all_zero, count).
+#pragma once
+
+#include <string>
+
+#include "faults.hpp"
+#include "scenario.hpp"
+
+namespace rov::sim::hil {
+
+struct HilOptions {
+  std::string can_interface;
+  std::string mru_link;        ///< symlink to the pty slave
+  std::string out_dir;         ///< empty: no files
+  double duration_s = -1.0;    ///< < 0: the scenario's duration
+  std::string command_socket;  ///< empty: the simulator does not play the operator
+};
+
+/// Runs until the duration is over or SIGINT/SIGTERM. Exit code: 0 done, 1 run-time failure
+/// (one line on stderr).
+int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil);
+
+}  // namespace rov::sim::hil

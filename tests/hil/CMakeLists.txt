@@ -1,0 +1,42 @@
+# Host-in-the-loop (sim_host/hil): unit tests of the simulator's pure parts (label unit),
+# and the real rov_firmware flying `rov_sim hil` on vcan0 (label hil_inner, expects vcan0,
+# exits 77 without it). The outer test hil_suite (label hil) runs every hil_inner test in
+# ONE VM boot through tests/vcan/with_vcan.sh. The 60 s latency run is label hil_latency,
+# not in CI:
+#   VCAN_RW_DIRS=$PWD tests/vcan/with_vcan.sh -- ctest --test-dir build -L ^hil_latency$ -V
+rov_add_gtest(test_hil_units LABEL unit SOURCES test_hil_units.cpp LIBS rov_hil_lib rov_mru)
+
+# The simulated MRU's bytes parsed by pynmea2 (an independent NMEA implementation).
+add_executable(hil_psxn_dump hil_psxn_dump.cpp)
+target_link_libraries(hil_psxn_dump PRIVATE rov_hil_lib rov_warnings)
+add_dependencies(rov_tests_unit hil_psxn_dump)
+add_test(NAME hil_psxn_pynmea2
+         COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/psxn_pynmea2.py ${CMAKE_CROSSCOMPILING_EMULATOR}
+                 $<TARGET_FILE:hil_psxn_dump>)
+set_tests_properties(hil_psxn_pynmea2 PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+if(TARGET rov_firmware)
+  set(_hil_args --rov-sim $<TARGET_FILE:rov_sim> --firmware $<TARGET_FILE:rov_firmware>
+                --can-scenarios ${PROJECT_SOURCE_DIR}/tests/vcan/can --workdir ${CMAKE_CURRENT_BINARY_DIR}/run)
+  set(_hil_py ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_vcan.py)
+  add_test(NAME hil_attitude
+           COMMAND ${_hil_py} attitude --scenario ${PROJECT_SOURCE_DIR}/sim_host/scenarios/hil_attitude.toml ${_hil_args})
+  add_test(NAME hil_drills COMMAND ${_hil_py} drills --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_drills.toml ${_hil_args})
+  add_test(NAME hil_case_vi
+           COMMAND ${_hil_py} case_vi --scenario ${PROJECT_SOURCE_DIR}/sim_host/scenarios/hil_case_vi.toml ${_hil_args})
+  add_test(NAME hil_faults COMMAND ${_hil_py} faults --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_faults.toml ${_hil_args})
+  set_tests_properties(hil_attitude hil_drills hil_case_vi hil_faults PROPERTIES
+    LABELS hil_inner SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
+  add_test(NAME hil_latency
+           COMMAND ${_hil_py} latency --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_latency.toml ${_hil_args})
+  set_tests_properties(hil_latency PROPERTIES LABELS hil_latency SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
+
+  add_test(NAME hil_suite
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/vcan/with_vcan.sh --auto -- ${CMAKE_CTEST_COMMAND}
+                   --test-dir ${CMAKE_BINARY_DIR} -L ^hil_inner$ --output-on-failure)
+  set_tests_properties(hil_suite PROPERTIES
+    LABELS hil
+    RESOURCE_LOCK vcan_vm
+    TIMEOUT 900
+    ENVIRONMENT "VCAN_VM_TIMEOUT=840;VCAN_RW_DIRS=${PROJECT_SOURCE_DIR}:${CMAKE_BINARY_DIR}")
+endif()

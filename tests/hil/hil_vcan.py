@@ -1,0 +1,728 @@
+#!/usr/bin/env python3
+"""Host-in-the-loop tests: the real rov_firmware flies `rov_sim hil` through vcan0 and a pty.
+
+  hil_vcan.py <test> --rov-sim ROV_SIM --firmware ROV_FIRMWARE --scenario FILE
+              --can-scenarios DIR --workdir DIR
+
+Tests (exit 0 pass, 1 fail, 77 skip without vcan0; PASS/FAIL lines):
+  attitude  the scenario flown through the real interfaces vs `rov_sim scenario` (pure
+            simulation, same file): RMS difference of roll, pitch and heading within the
+            tolerances below; then SIGTERM while armed: the last RawCommand on the bus is
+            all zero (and the second before it was not).
+  drills    faults from the scenario file, seen from outside the firmware: an ESC silent
+            -> the firmware's `status` says so, and its commands drop that ESC, within
+            300 ms (+ margins); MRU silent -> all-zero RawCommands on the bus (candump).
+  latency   MRU telegram last byte -> first RawCommand after it, p50/p99/max over the
+            scenario (the simulator stamps both on CLOCK_MONOTONIC); prints the figures,
+            fails only when no telegram was answered; also splits each latency into the
+            wait for the firmware's next deadline and deadline -> frame.
+  case_vi   the paper's Case VI (sim_host/scenarios/hil_case_vi.toml) through the real
+            interfaces vs `rov_sim scenario` of the same file and vs `rov_sim paper --case 6`:
+            heading RMS / worst-second RMS, the firmware's reference and adapted (m^, d^),
+            roll/pitch benign. A run the emulator spoiled (the firmware disarmed on
+            motion_stale) is repeated once, and reported.
+  faults    esc_stuck, mru_frozen, bus_flood, mru_garbage (tests/hil/hil_faults.toml): what
+            the firmware does and cannot detect, seen from outside (status, candump, the
+            simulator's ESC-side log).
+"""
+import argparse
+import csv
+import math
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+SKIP = 77
+failures = []
+
+
+def check(cond, what):
+    print(("PASS: " if cond else "FAIL: ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+    return cond
+
+
+def command(sock_path, line, timeout=5.0):
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    s.settimeout(timeout)
+    s.connect(sock_path)
+    s.sendall((line + "\n").encode())
+    buf = b""
+    while not buf.endswith(b"\n"):
+        chunk = s.recv(4096)
+        if not chunk:
+            break
+        buf += chunk
+    s.close()
+    return buf.decode().strip()
+
+
+def controller_text(scenario):
+    """The scenario's [controller] tables, verbatim (the firmware reads the same keys)."""
+    out, keep = [], False
+    for line in open(scenario):
+        st = line.strip()
+        if st.startswith("["):
+            keep = st == "[controller]" or st.startswith("[controller.")
+        if keep:
+            out.append(line)
+    return "".join(out)
+
+
+def vehicle_of(scenario):
+    m = re.search(r'^vehicle\s*=\s*"([^"]+)"', open(scenario).read(), re.M)
+    return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(scenario)), m.group(1)))
+
+
+def read_csv(path):
+    with open(path) as f:
+        r = csv.DictReader(f)
+        return [{k: float(v) for k, v in row.items()} for row in r]
+
+
+class Run:
+    """rov_sim hil + rov_firmware (+ candump), in a tmpfs run dir for the sockets and the pty link."""
+
+    def __init__(self, a, out, operator=True, extra_s=0.0, dump=True):
+        self.a, self.out = a, out
+        os.makedirs(out, exist_ok=True)
+        self.rundir = tempfile.mkdtemp(prefix="rov_hil_")
+        self.sock = os.path.join(self.rundir, "cmd.sock")
+        self.mru = os.path.join(self.rundir, "mru")
+        self.cfg = os.path.join(out, "firmware.toml")
+        # The firmware appends to its telemetry log across restarts: start each run with a fresh one.
+        for old in ("telemetry.csv", "candump.log"):
+            if os.path.exists(os.path.join(out, old)):
+                os.remove(os.path.join(out, old))
+        with open(self.cfg, "w") as f:
+            f.write(f"""[firmware]
+vehicle = "{vehicle_of(a.scenario)}"
+rate_hz = 50.0
+realtime_priority = 0
+command_socket = "{self.sock}"
+telemetry_log = "{out}/telemetry.csv"
+[can]
+interface = "vcan0"
+node_id = 10
+esc_timeout_ms = 300
+[mru]
+device = "{self.mru}"
+baud = 115200
+protocol = "psxn"
+rate_frame = "body"
+""" + controller_text(a.scenario))
+        self.lines, self.fw_err = [], []
+        self.armed_at = None
+        self.armed_wall = None
+        sys.path.insert(0, a.can_scenarios)
+        import can_scenarios as cs
+        self.cs = cs
+        self.dump = cs.Candump(os.path.join(out, "candump.log")) if dump else None
+        cmd = [a.rov_sim, "hil", "--can", "vcan0", "--mru", self.mru, "--scenario", a.scenario, "--out", out]
+        if operator:
+            cmd += ["--command-socket", self.sock]
+        if extra_s:
+            cmd += ["--duration", str(self.duration() + extra_s)]
+        print("$ " + " ".join(cmd), flush=True)
+        # As root (the VM), the simulator and the firmware run at nice -10 over candump and this
+        # script, so a burst of observer work does not starve the loops under test.
+        pre = (lambda: os.nice(-10)) if os.geteuid() == 0 else None
+        self.sim = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=pre)
+        threading.Thread(target=self._read_sim, daemon=True).start()
+        deadline = time.monotonic() + 30
+        while not os.path.lexists(self.mru) and time.monotonic() < deadline and self.sim.poll() is None:
+            time.sleep(0.05)
+        self.fw = subprocess.Popen([a.firmware, "--config", self.cfg], stderr=subprocess.PIPE, text=True,
+                                   preexec_fn=pre)
+        threading.Thread(target=self._read_fw, daemon=True).start()
+
+    def duration(self):
+        m = re.search(r"^duration_s\s*=\s*([0-9.]+)", open(self.a.scenario).read(), re.M)
+        return float(m.group(1))
+
+    def _read_sim(self):
+        for line in self.sim.stdout:
+            self.lines.append(line.rstrip())
+            if "armed the firmware" in line:
+                self.armed_at = time.monotonic()
+                self.armed_wall = time.time()
+            print("sim: " + line.rstrip(), flush=True)
+
+    def _read_fw(self):
+        for line in self.fw.stderr:
+            self.fw_err.append(line.rstrip())
+            print("firmware: " + line.rstrip(), flush=True)
+
+    def wait_armed(self, timeout=60):
+        deadline = time.monotonic() + timeout
+        while self.armed_at is None and time.monotonic() < deadline and self.sim.poll() is None:
+            time.sleep(0.05)
+        return self.armed_at is not None
+
+    def stop(self, sim_timeout):
+        rc_sim = self.sim.wait(timeout=sim_timeout)
+        if self.fw.poll() is None:
+            self.fw.send_signal(signal.SIGTERM)
+        rc_fw = self.fw.wait(timeout=20)
+        frames = self.dump.stop() if self.dump is not None else []
+        return rc_sim, rc_fw, frames
+
+    def name(self):
+        return re.search(r'^name\s*=\s*"([^"]+)"', open(self.a.scenario).read(), re.M).group(1)
+
+
+def candump_drop_windows(path):
+    """Intervals (t_before, t_after) in which candump reported frames lost on its own socket: a
+    DROPCOUNT line stands between the last frame before the loss and the first one after it."""
+    out, t_prev, pending = [], None, False
+    for line in open(path):
+        if "DROPCOUNT" in line:
+            pending = True
+            continue
+        m = re.match(r"\((\d+\.\d+)\)", line)
+        if m:
+            t = float(m.group(1))
+            if pending:
+                out.append((t_prev if t_prev is not None else 0.0, t))
+                pending = False
+            t_prev = t
+    if pending:
+        out.append((t_prev or 0.0, float("inf")))
+    return out
+
+
+def rms_diff(hil, pure, key, t_lo, t_hi):
+    """RMS of hil - pure over [t_lo, t_hi], pure linearly interpolated at the HIL rows' times."""
+    ts = [r["t"] for r in pure]
+    acc, n = 0.0, 0
+    j = 0
+    for r in hil:
+        t = r["t"]
+        if t < t_lo or t > t_hi:
+            continue
+        while j + 1 < len(ts) and ts[j + 1] < t:
+            j += 1
+        if j + 1 >= len(ts):
+            break
+        w = (t - ts[j]) / (ts[j + 1] - ts[j])
+        v = pure[j][key] * (1 - w) + pure[j + 1][key] * w
+        acc += (r[key] - v) ** 2
+        n += 1
+    return math.sqrt(acc / n) if n else float("inf"), n
+
+
+def test_attitude(a):
+    out = os.path.join(a.workdir, "attitude")
+    pure_dir = os.path.join(out, "pure")
+    subprocess.run([a.rov_sim, "scenario", a.scenario, "--out", pure_dir, "--no-plot"], check=True,
+                   stdout=subprocess.DEVNULL)
+    run = Run(a, out, operator=True, extra_s=3.0)
+    dur = run.duration()
+    check(run.wait_armed(), "the simulator armed the firmware through its command socket")
+    # SIGTERM while armed, 1 s after the compared window.
+    if run.armed_at is not None:
+        while time.monotonic() < run.armed_at + dur + 1.0 and run.fw.poll() is None:
+            time.sleep(0.05)
+    t_term = time.time()
+    run.fw.send_signal(signal.SIGTERM)
+    rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+    check(rc_fw == 0, f"firmware exit status 0 after SIGTERM (got {rc_fw})")
+    check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    name = run.name()
+    hil = [r for r in read_csv(os.path.join(out, name + ".csv")) if r["t"] <= dur]
+    pure = read_csv(os.path.join(pure_dir, name + ".csv"))
+    check(len(hil) >= 0.95 * dur * 50, f"HIL log has {len(hil)} rows over {dur} s (>= 95 % of 50 Hz)")
+    deg = 180 / math.pi
+    # Tolerances [deg] (README, "Host-in-the-loop"): heading 1.5, roll and pitch 0.5.
+    for key, tol in (("psi", 1.5), ("phi", 0.5), ("theta", 0.5)):
+        e, n = rms_diff(hil, pure, key, 0.0, dur)
+        check(e * deg <= tol, f"RMS {key} difference HIL vs pure simulation {e * deg:.3f} deg <= {tol} deg ({n} rows)")
+    big = max(abs(r["psi"] * deg) for r in hil)
+    check(big > 40, f"the heading steps were flown (max |psi| {big:.1f} deg)")
+    xf = [x for x in run.cs.transfers(frames, 1030, 10) if "msg" in x]
+    last = xf[-1] if xf else None
+    check(last is not None and all(v == 0 for v in run.cs.cmd_list(last["msg"])),
+          "SIGTERM: the last RawCommand on the bus is all zero")
+    before = [x for x in xf if t_term - 1.0 <= x["t"] < t_term - 0.05]
+    check(any(any(run.cs.cmd_list(x["msg"])) for x in before),
+          f"...and the firmware was commanding thrust in the second before ({len(before)} commands)")
+
+
+def test_drills(a):
+    out = os.path.join(a.workdir, "drills")
+    run = Run(a, out, operator=True)
+    dur = run.duration()
+    check(run.wait_armed(), "the simulator armed the firmware")
+    # Poll `status` for the silent ESC (fault esc_silent on index 2 at scenario time 4 s).
+    t_seen = None
+    if run.armed_at is not None:
+        while time.monotonic() < run.armed_at + 3.5:
+            time.sleep(0.02)
+        while time.monotonic() < run.armed_at + 6.0:
+            try:
+                st = command(run.sock, "status")
+            except OSError:
+                st = ""
+            if "esc3=silent" in st:
+                t_seen = time.time()
+                break
+            time.sleep(0.01)
+    rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+    check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    cs = run.cs
+    # ESC index 2 = node 32: its last esc.Status on the bus before the fault.
+    st32 = [x for x in cs.transfers(frames, 1034, 32) if "msg" in x]
+    xf = [x for x in cs.transfers(frames, 1030, 10) if "msg" in x]
+    # The fault's gap is the longest (3 s). candump itself may drop frames under the emulated VM's load
+    # (its DROPCOUNT lines), which can only make the last status seen earlier: the bounds stay honest.
+    gaps = sorted((st32[i + 1]["t"] - st32[i]["t"], st32[i]["t"]) for i in range(len(st32) - 1))
+    last_status = gaps[-1][1] if gaps and gaps[-1][0] > 2.5 else None
+    print(f"candump dropped {run.dump.dropped} frames of its own", flush=True)
+    check(last_status is not None, "candump shows ESC node 32 going silent (a gap of > 2.5 s in its esc.Status)")
+    if last_status is not None and t_seen is not None:
+        d = (t_seen - last_status) * 1000
+        # 300 ms timeout + one loop period + the status round trip from an emulated Python (<= 100 ms).
+        check(d <= 300 + 20 + 100, f"`status` reported esc3=silent {d:.0f} ms after its last esc.Status "
+              "(bound 300 ms timeout + 20 ms loop period + 100 ms status round trip)")
+    else:
+        check(False, "`status` reported esc3=silent during the fault")
+    if last_status is not None:
+        # From the bus alone: the firmware rebuilds its allocation without the failed thruster, so
+        # its command for ESC index 2 becomes zero and stays zero.
+        after = [x for x in xf if x["t"] > last_status]
+        t_drop = None
+        for i, x in enumerate(after):
+            if all(cs.cmd_list(y["msg"])[2] == 0 for y in after[i:i + 25]):
+                t_drop = x["t"]
+                break
+        if check(t_drop is not None, "the firmware's commands drop ESC index 2"):
+            d = (t_drop - last_status) * 1000
+            check(d <= 300 + 2 * 20 + 20, f"...{d:.0f} ms after its last esc.Status (bound 300 ms + 2 loop periods "
+                  "+ 20 ms margin)")
+    # MRU silent (scenario time 8 s): last telegram before the silence, from the simulator's log.
+    mru = read_csv(os.path.join(out, run.name() + "_mru.csv"))
+    idx = next((i for i, r in enumerate(mru) if r["state"] == 1), None)
+    if check(idx is not None and idx > 0, "the simulator's MRU went silent"):
+        t_last = mru[idx - 1]["real_ns"] * 1e-9
+        # A commanding firmware before it (else the zero check proves nothing).
+        pre = [x for x in xf if t_last - 1.0 <= x["t"] <= t_last]
+        check(any(any(cs.cmd_list(x["msg"])) for x in pre), "nonzero commands in the second before the silence")
+        z = next((x for x in xf if x["t"] > t_last and not any(cs.cmd_list(x["msg"]))), None)
+        if check(z is not None, "candump sees an all-zero RawCommand after the MRU went silent"):
+            d = (z["t"] - t_last) * 1000
+            lost = [w for w in candump_drop_windows(os.path.join(out, "candump.log"))
+                    if w[1] > t_last and w[0] < z["t"]]
+            if d > 80 + 10 and lost:
+                # candump lost frames of its own between the last telegram and the first zero it kept
+                # (its DROPCOUNT lines), so its first zero may not be the bus's. The ESC side (the
+                # simulator, also outside the firmware) receives every frame: take its stamps.
+                cmd = read_csv(os.path.join(out, run.name() + "_cmd.csv"))
+                zc = next((r for r in cmd if r["real_ns"] * 1e-9 > t_last and r["all_zero"] == 1), None)
+                print(f"candump dropped frames between the last telegram and its first zero ({d:.1f} ms); "
+                      "timing from the simulator's ESC-side receive log instead", flush=True)
+                d = (zc["real_ns"] * 1e-9 - t_last) * 1000 if zc else float("inf")
+            print(f"MRU silent: first all-zero RawCommand {d:.1f} ms after the last telegram, {d - 20:.1f} ms after "
+                  "the first missing one", flush=True)
+            # The firmware zeroes on its 3rd cycle without a sample: 3 periods after the cycle that read the
+            # last telegram, which comes up to one period after it: <= 80 ms from the last telegram = 60 ms
+            # from the first missing one. Margin 10 ms for the emulated VM's wake-up jitter.
+            check(d <= 80 + 10, f"zero {d:.1f} ms after the last telegram <= 80 ms (3 periods + phase) + 10 ms, "
+                  f"i.e. {d - 20:.1f} ms <= 60 ms + 10 after the first missing telegram")
+            later = [x for x in xf if z["t"] <= x["t"] <= z["t"] + 0.5]
+            check(all(not any(cs.cmd_list(x["msg"])) for x in later), "and the commands stay zero (disarmed)")
+
+
+def test_latency(a):
+    out = os.path.join(a.workdir, "latency")
+    run = Run(a, out, operator=True)
+    check(run.wait_armed(), "the simulator armed the firmware")
+    rc_sim, rc_fw, frames = run.stop(sim_timeout=run.duration() + 60)
+    line = next((l for l in run.lines if "latency" in l), "")
+    print("LATENCY: " + line, flush=True)
+    m = re.search(r"p50 ([0-9.]+) ms p99 ([0-9.]+) ms max ([0-9.]+) ms over (\d+)", line)
+    check(m is not None and int(m.group(4)) > 0, "telegrams answered by RawCommands")
+    stops = [l for l in run.fw_err if "stopped" in l]
+    print("firmware: " + (stops[0] if stops else "(no stop line)"), flush=True)
+    # Without the phase. The firmware wakes on its own CLOCK_MONOTONIC grid of 20 ms deadlines (a
+    # late cycle is skipped, the grid never shifts), so its RawCommands arrive at grid + delta, delta
+    # = wake-up latency + cycle + the way through vcan0 (>= 0, mostly small). The grid's phase: the
+    # most common arrival time modulo 20 ms (0.1 ms bins), then the 2nd percentile of the arrivals
+    # within 3 ms of it. Each latency splits into delta (deadline -> frame, of the cycle that sent
+    # it) and wait = latency - delta (telegram -> that deadline: the phase between the two
+    # free-running loops, 0-20 ms; negative when a late wake-up still caught the telegram).
+    mru = read_csv(os.path.join(out, run.name() + "_mru.csv"))
+    cmd = read_csv(os.path.join(out, run.name() + "_cmd.csv"))
+    P = 20e6
+    ph = [c["mono_ns"] % P for c in cmd]
+    if ph:
+        bins = [0] * 200
+        for x in ph:
+            bins[int(x / 1e5) % 200] += 1
+        mode = (bins.index(max(bins)) + 0.5) * 1e5
+        near = sorted((x - mode + P / 2) % P - P / 2 for x in ph if abs((x - mode + P / 2) % P - P / 2) <= 3e6)
+        grid = (mode + near[int(0.02 * (len(near) - 1))]) % P
+        waits, deltas, j = [], [], 0
+        for r in mru:
+            if r["state"] != 0:
+                continue
+            while j < len(cmd) and cmd[j]["mono_ns"] <= r["mono_ns"]:
+                j += 1
+            if j < len(cmd) and cmd[j]["mono_ns"] - r["mono_ns"] < 60e6:
+                lat_ns = cmd[j]["mono_ns"] - r["mono_ns"]
+                dl = (cmd[j]["mono_ns"] - grid) % P
+                deltas.append(dl * 1e-6)
+                waits.append((lat_ns - dl) * 1e-6)
+        q = lambda v, f: sorted(v)[int(f * (len(v) - 1))]
+        if waits:
+            print(f"MEASURED latency split: wait (telegram -> the deadline of the cycle that answered) p50 "
+                  f"{q(waits, 0.5):.2f} ms p99 {q(waits, 0.99):.2f} ms; deadline -> RawCommand p50 {q(deltas, 0.5):.2f} "
+                  f"ms p99 {q(deltas, 0.99):.2f} ms max {max(deltas):.2f} ms over {len(waits)} telegrams", flush=True)
+
+
+class StatusPoller:
+    """Polls the firmware's `status` every `period` s in a thread: (scenario time, wall time, reply)."""
+
+    def __init__(self, run, period=0.1):
+        self.run, self.period, self.replies = run, period, []
+        self._stop = False
+        self.t = threading.Thread(target=self._loop, daemon=True)
+        self.t.start()
+
+    def _loop(self):
+        while not self._stop and self.run.fw.poll() is None:
+            if self.run.armed_at is not None:
+                try:
+                    st = command(self.run.sock, "status", timeout=2.0)
+                except OSError:
+                    st = ""
+                self.replies.append((time.monotonic() - self.run.armed_at, time.time(), st))
+            time.sleep(self.period)
+
+    def stop(self):
+        self._stop = True
+        self.t.join(timeout=5)
+
+    def between(self, t_lo, t_hi):
+        return [r for r in self.replies if t_lo <= r[0] <= t_hi and r[2].startswith("status")]
+
+
+def status_field(reply, key):
+    m = re.search(r"(?:^| )" + re.escape(key) + r"=([^ ]+)", reply)
+    return m.group(1) if m else None
+
+
+def read_telemetry(path):
+    """The firmware's telemetry CSV (firmware/src/telemetry.hpp): rows of floats, time shifted so that
+    0 is the first armed row (within one cycle of the simulator's scenario time 0)."""
+    rows = []
+    for line in open(path):
+        f = line.strip().split(",")
+        if len(f) < 45:
+            continue
+        try:
+            rows.append([float(x) for x in f])
+        except ValueError:
+            continue
+    t_arm = next((r[0] for r in rows if r[1] == 1), None)
+    if t_arm is None:
+        return []
+    for r in rows:
+        r[0] -= t_arm
+    return rows
+
+
+TM_PSI, TM_PSI_D, TM_M66, TM_DL66 = 8, 14, 41, 42
+
+
+def sleep_until_scen(run, t_s):
+    while run.armed_at is not None and time.monotonic() < run.armed_at + t_s and run.fw.poll() is None:
+        time.sleep(0.01)
+
+
+def test_case_vi(a):
+    """The paper's Case VI through the real interfaces vs the same file in pure simulation."""
+    out = os.path.join(a.workdir, "case_vi")
+    pure_dir = os.path.join(out, "pure")
+    paper_dir = os.path.join(out, "paper")
+    subprocess.run([a.rov_sim, "scenario", a.scenario, "--out", pure_dir, "--no-plot"], check=True,
+                   stdout=subprocess.DEVNULL)
+    dur = None
+    for attempt in (1, 2):
+        run = Run(a, out, operator=True, extra_s=1.0, dump=False)
+        dur = run.duration()
+        if attempt == 1:
+            subprocess.run([a.rov_sim, "paper", "--case", "6", "--duration", str(dur), "--out", paper_dir,
+                            "--no-plot"], check=True, stdout=subprocess.DEVNULL)
+        armed = run.wait_armed()
+        refs = {}
+        for t_s in (25.0, 55.0):  # the firmware's reference r, well after each square-wave edge
+            sleep_until_scen(run, t_s)
+            try:
+                refs[t_s] = float(status_field(command(run.sock, "status"), "heading_ref_deg") or "nan")
+            except OSError:
+                refs[t_s] = float("nan")
+        rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+        # The emulated VM can stall the simulator for >= 3 MRU periods while the firmware runs: the
+        # firmware then disarms on motion_stale, as it must, and the run says nothing about Case VI.
+        # Detected from the firmware's own telemetry; the run is repeated once, never more.
+        tel = read_telemetry(os.path.join(out, "telemetry.csv"))
+        stall = next((r[0] for r in tel if 0.0 < r[0] < dur and r[1] == 0 and int(r[2]) & 1), None)
+        if stall is None or attempt == 2:
+            break
+        missed = next((l for l in run.lines if "periods missed" in l), "")
+        print(f"VM STALL: the firmware disarmed on motion_stale at scenario time {stall:.2f} s ({missed}); "
+              "running Case VI once more", flush=True)
+    check(armed, "the simulator armed the firmware through its command socket")
+    check(stall is None, "the firmware stayed armed over the whole run (no motion_stale from an emulator stall)")
+    check(rc_fw == 0, f"firmware exit status 0 (got {rc_fw})")
+    check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    deg = 180 / math.pi
+    a4 = 4.0 * deg
+    r25, r55 = refs.get(25.0, float("nan")), refs.get(55.0, float("nan"))
+    check(abs(r25 - a4) < 0.01 and abs(r55 + a4) < 0.01,
+          f"the firmware's reference r followed the square wave: {r25:.3f} deg, then {r55:.3f} deg "
+          f"(+-{a4:.3f} = +-4 rad; a jump of {r25 - r55:.3f} deg = {(r25 - r55) / deg:.4f} rad)")
+    name = run.name()
+    hil = [r for r in read_csv(os.path.join(out, name + ".csv")) if r["t"] <= dur]
+    pure = read_csv(os.path.join(pure_dir, name + ".csv"))
+    paper = read_csv(os.path.join(paper_dir, "case6.csv"))
+    check(len(hil) >= 0.95 * dur * 50, f"HIL log has {len(hil)} rows over {dur} s (>= 95 % of 50 Hz)")
+    # Pure 6-DOF simulation = the paper's N = 1 case (same constants, regressor restricted to yaw).
+    pp = max(abs(x["psi"] - y["psi"]) for x, y in zip(pure, paper))
+    check(pp * deg <= 1e-3, f"pure 6-DOF simulation of this file vs `rov_sim paper --case 6`: max |psi difference| "
+          f"{pp * deg:.2e} deg <= 1e-3 deg")
+    # Tolerance (README, "Host-in-the-loop"): RMS 1.5 deg, max 3 deg.
+    e, n = rms_diff(hil, pure, "psi", 0.0, dur)
+    check(e * deg <= 1.5, f"RMS heading difference HIL vs pure simulation {e * deg:.3f} deg <= 1.5 deg ({n} rows)")
+    em = 0.0
+    for t_lo in range(0, int(dur)):
+        x, _ = rms_diff(hil, pure, "psi", t_lo, t_lo + 1.0)
+        em = max(em, x if x != float("inf") else 0.0)
+    check(em * deg <= 3.0, f"worst 1 s RMS heading difference {em * deg:.3f} deg <= 3 deg")
+    ep, _ = rms_diff(hil, paper, "psi", 0.0, dur)
+    print(f"MEASURED case_vi: RMS psi HIL vs paper case VI {ep * deg:.3f} deg", flush=True)
+    hi = max(r["psi"] for r in hil)
+    lo = min(r["psi"] for r in hil if r["t"] > 30.0)
+    check(hi > 3.9 and lo < -3.85, f"the vehicle flew the square wave: psi up to {hi:.3f} rad, then down to {lo:.3f} rad")
+    rp = max(max(abs(r["phi"]), abs(r["theta"])) for r in hil) * deg
+    check(rp <= 0.5, f"roll and pitch passive and benign: max |phi|, |theta| {rp:.3f} deg <= 0.5 deg")
+    end = [r for r in tel if dur - 0.1 <= r[0] <= dur]
+    if check(len(end) > 0, "the firmware's telemetry covers the end of the run"):
+        m_fw, d_fw = end[-1][TM_M66], end[-1][TM_DL66]
+        m_pu, d_pu = pure[-1]["th_M66"], pure[-1]["th_DL66"]
+        print(f"MEASURED case_vi: final estimates firmware m^ {m_fw:.2f} d^ {d_fw:.2f}, pure m^ {m_pu:.2f} "
+              f"d^ {d_pu:.2f}, paper m^ {paper[-1]['m_hat']:.2f} d^ {paper[-1]['d_hat']:.2f}", flush=True)
+        check(abs(m_fw - m_pu) <= 0.05 * m_pu and abs(d_fw - d_pu) <= 0.05 * d_pu,
+              "the firmware's adapted (m^, d^) within 5 % of the pure simulation's")
+        ed = 0.0
+        nd = 0
+        for r in tel:
+            if 0.0 <= r[0] <= dur:
+                j = min(int(round(r[0] / 0.02)), len(pure) - 1)
+                ed += (r[TM_PSI_D] - pure[j]["psi_d"]) ** 2
+                nd += 1
+        ed = math.sqrt(ed / nd) if nd else float("inf")
+        check(ed * deg <= 1.5, f"RMS difference of the firmware's reference model psi_d vs pure {ed * deg:.3f} deg "
+              "<= 1.5 deg")
+
+
+def gaps_ok(ts, lo):
+    return all(b - a_ >= lo for a_, b in zip(ts, ts[1:]))
+
+
+def test_faults(a):
+    """mru_garbage, mru_frozen, esc_stuck and bus_flood from the scenario file, seen from outside."""
+    out = os.path.join(a.workdir, "faults")
+    run = Run(a, out, operator=True)
+    dur = run.duration()
+    check(run.wait_armed(), "the simulator armed the firmware")
+    poll = StatusPoller(run, 0.1)
+    sh_log = []
+
+    rearm = {}
+    # One tc process started ahead (an exec in the loaded VM can take ~0.5 s), fed line by line; each
+    # change is confirmed by reading back `qdisc show`.
+    tc = subprocess.Popen(["stdbuf", "-oL", "tc", "-force", "-batch", "-"], stdin=subprocess.PIPE,
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+
+    def tc_do(line, want):
+        tc.stdin.write(line + "\nqdisc show dev vcan0\n")
+        tc.stdin.flush()
+        while True:
+            got = tc.stdout.readline()
+            sh_log.append((line, 0, got.strip()))
+            if not got or want in got:
+                return bool(got)
+
+    def arm_retry(key, until_s):
+        while True:
+            for what in ("clear", "arm"):
+                try:
+                    rearm[key + what] = command(run.sock, what)
+                except OSError as e:
+                    rearm[key + what] = str(e)
+            if rearm[key + "arm"].startswith("ok armed") or time.monotonic() > run.armed_at + until_s:
+                return
+            time.sleep(0.05)
+
+    tc_ok = tc_do("qdisc del dev vcan0 root", "noqueue")  # warm-up; vcan's default is noqueue
+    if run.armed_at is not None:
+        # vcan has no arbitration: the flood's priority-0 frames alone never hold back the firmware's
+        # priority-7 RawCommands, as they would on a real bus. What a saturated bus does to the sender,
+        # a device queue that refuses every frame (ENOBUFS), is made for 200 ms inside the flood.
+        sleep_until_scen(run, 8.3)
+        tc_ok = tc_do("qdisc replace dev vcan0 root pfifo limit 0", "limit 0")
+        t_block = time.time()  # the queue refuses from before this
+        sleep_until_scen(run, 8.5)
+        t_unblock = time.time()  # ...until after this
+        tc_ok = tc_do("qdisc del dev vcan0 root", "noqueue") and tc_ok
+        t_unblock_done = time.time()
+        sleep_until_scen(run, 9.2)  # if the flood silenced the ESCs' telemetry: clear, re-arm
+        arm_retry("flood_", 9.8)
+        sleep_until_scen(run, 11.0)
+        arm_retry("", 11.8)
+    else:
+        tc_ok, t_block, t_unblock, t_unblock_done = False, 0.0, 0.0, 0.0
+    tc.stdin.close()
+    tc.wait(timeout=10)
+    rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+    poll.stop()
+    for c, rc, err in sh_log:
+        print(f"tc> {c} -> {err}", flush=True)
+    check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    check(rc_fw == 0, f"firmware exit status 0 (got {rc_fw})")
+    cs = run.cs
+    t0w = run.armed_wall or 0.0
+    xf = [x for x in cs.transfers(frames, 1030, 10) if "msg" in x]
+    print(f"candump dropped {run.dump.dropped} frames of its own; {len(poll.replies)} status replies", flush=True)
+
+    # --- esc_stuck (1-3.5 s): ESC index 0 produces 15 N whatever the command.
+    exp_rpm = round(3800.0 * math.sqrt(15.0 / 51.4))  # the simulated ESC's rpm model at 15 N forward
+    st = poll.between(1.6, 3.4)
+    rpms = [status_field(r[2], "esc1") for r in st]
+    rpms = [int(re.search(r"rpm=(-?\d+)", x).group(1)) for x in rpms if x]
+    check(len(rpms) >= 5 and all(v == exp_rpm for v in rpms),
+          f"esc_stuck: the firmware's status reports esc1 rpm {sorted(set(rpms))} = the stuck value {exp_rpm} "
+          f"({len(rpms)} replies)")
+    pre = [status_field(r[2], "esc1") for r in poll.between(0.3, 0.9)]
+    pre = [int(re.search(r"rpm=(-?\d+)", x).group(1)) for x in pre if x]
+    check(len(pre) > 0 and all(v != exp_rpm for v in pre), f"...and did not before the fault ({sorted(set(pre))})")
+    bus_rpm = [x["msg"].rpm for x in cs.transfers(frames, 1034, 30)
+               if "msg" in x and t0w + 1.6 <= x["t"] <= t0w + 3.4]
+    check(len(bus_rpm) >= 10 and all(v == exp_rpm for v in bus_rpm),
+          f"...as ESC node 30's esc.Status on the bus does ({len(bus_rpm)} transfers, {sorted(set(bus_rpm))})")
+    c0 = [cs.cmd_list(x["msg"])[0] for x in xf if t0w + 1.6 <= x["t"] <= t0w + 3.4]
+    check(len(c0) >= 20 and len(set(c0)) >= 3,
+          f"...while the firmware keeps commanding ESC 0 ({len(c0)} commands, {len(set(c0))} distinct values)")
+    check(all(status_field(r[2], "state") == "armed" and status_field(r[2], "failed") == "0x00" for r in st),
+          "...and stays armed with no ESC failed (a stuck ESC that reports is not detectable from esc.Status)")
+
+    # --- mru_frozen (6-7 s): telegrams keep coming with the values of 6 s.
+    tel = read_telemetry(os.path.join(out, "telemetry.csv"))
+    hil = read_csv(os.path.join(out, run.name() + ".csv"))
+    fz = [r[TM_PSI] for r in tel if 6.1 <= r[0] <= 6.95]
+    check(len(fz) >= 30 and max(fz) - min(fz) < 1e-6,
+          f"mru_frozen: the firmware's heading is constant over the freeze ({len(fz)} cycles, spread "
+          f"{(max(fz) - min(fz)) * 180 / math.pi if fz else float('nan'):.4f} deg): it uses the frozen values")
+    ph = [r["psi"] for r in hil if 6.0 <= r["t"] <= 7.0]
+    moved = (max(ph) - min(ph)) * 180 / math.pi if ph else 0.0
+    check(moved > 2.0, f"...while the vehicle turned {moved:.1f} deg (> 2 deg)")
+    fs = poll.between(6.1, 6.95)
+    check(len(fs) >= 4 and all(status_field(r[2], "state") == "armed" and status_field(r[2], "alarms") == "none"
+                               for r in fs),
+          f"...armed without alarm throughout ({len(fs)} replies): frozen but arriving telegrams are not stale")
+
+    # --- bus_flood (8-9 s), the device queue refusing everything 8.3-8.5 s.
+    sim_sum = next((l for l in run.lines if "flood frames" in l), "")
+    m = re.search(r"(\d+) flood frames, (\d+) CAN tx refused", sim_sum)
+    flood_n, refused = (int(m.group(1)), int(m.group(2))) if m else (0, 0)
+    on_bus = sum(1 for f in frames if (f[1] >> 8) & 0xFFFF == 20000)
+    check(flood_n >= 1500 and on_bus > 0, f"the simulator flooded: {flood_n} frames sent, {on_bus} seen by candump")
+    check(tc_ok and refused > 0, f"vcan0's queue refused frames for {1000 * (t_unblock - t_block):.0f} ms (tc pfifo "
+          f"limit 0): {refused} of the simulator's frames refused")
+    stop_line = next((l for l in run.fw_err if "stopped" in l), "")
+    m = re.search(r"(\d+) ENOBUFS", stop_line)
+    enobufs = int(m.group(1)) if m else -1
+    n_cyc = int((t_unblock - t_block) / 0.02)
+    check(enobufs >= n_cyc // 2, f"the firmware counted {enobufs} ENOBUFS (its stop line; ~{n_cyc} cycles blocked, "
+          f"bound >= {n_cyc // 2})")
+    blocked = [x for x in xf if t_block + 0.005 <= x["t"] <= t_unblock - 0.005]
+    check(not blocked, f"no RawCommand on the bus while the queue refused ({len(blocked)})")
+    nxt = next((x for x in xf if x["t"] > t_unblock), None)
+    d = (nxt["t"] - t_unblock_done) * 1000 if nxt else float("inf")
+    check(d <= 2 * 20 + 20, f"the firmware commands again {d:.1f} ms after `tc` reopened the queue (<= 2 periods + "
+          f"20 ms; the reopening itself took {1000 * (t_unblock_done - t_unblock):.0f} ms)")
+    fl = [x["t"] for x in xf if t0w + 8.0 <= x["t"] <= t0w + 9.5]
+    mg = min((b - a_ for a_, b in zip(fl, fl[1:])), default=float("nan"))
+    check(len(fl) >= 5 and gaps_ok(fl, 0.0005),
+          f"no burst of stale commands on the bus: of the {len(fl)} RawCommands candump kept in 8-9.5 s (it drops "
+          f"frames under the flood), the closest two are {mg * 1000:.1f} ms apart (>= 0.5 ms; a backlog drained into vcan comes out microseconds apart)")
+    # Every RawCommand the ESC side received (the simulator's log, no codec drops): at most one per
+    # cycle over the window, fewer by the cycles refused -- a backlog sent after the queue reopened
+    # would exceed this.
+    cmd = read_csv(os.path.join(out, run.name() + "_cmd.csv"))
+    n_win = sum(1 for r in cmd if t0w + 8.0 <= r["real_ns"] * 1e-9 <= t0w + 9.5)
+    cap = int(1.5 / 0.02) + 2 - max(0, n_cyc - 2)
+    check(0 < n_win <= cap, f"...and the ESC side received {n_win} RawCommands in 8-9.5 s <= 75 cycles + 2 - "
+          f"{max(0, n_cyc - 2)} refused = {cap}")
+    print(f"MEASURED flood: re-arm replies {rearm.get('flood_clear')!r} {rearm.get('flood_arm')!r}", flush=True)
+    after = [x for x in xf if t0w + 9.6 <= x["t"] <= t0w + 9.95]
+    check(len(after) >= 5 and any(any(cs.cmd_list(x["msg"])) for x in after),
+          f"the firmware commands thrust after the flood ({len(after)} RawCommands in 9.6-9.95 s, nonzero)")
+
+    # --- mru_garbage (10-10.5 s): bad checksums and noise; never used, so the samples go stale.
+    mru = read_csv(os.path.join(out, run.name() + "_mru.csv"))
+    idx = next((i for i, r in enumerate(mru) if r["state"] == 2), None)
+    if check(idx is not None and idx > 0, "the simulator's MRU sent garbage"):
+        t_last = mru[idx - 1]["real_ns"] * 1e-9
+        pre = [x for x in xf if t_last - 0.4 <= x["t"] <= t_last]
+        check(any(any(cs.cmd_list(x["msg"])) for x in pre), "nonzero commands just before the garbage")
+        t_end = t_last + 0.5
+        z = next((x for x in xf if t_last < x["t"] <= t_end and not any(cs.cmd_list(x["msg"]))), None)
+        check(z is not None, "mru_garbage: candump sees an all-zero RawCommand during the garbage (a bad-checksum "
+              "sentence never becomes a sample, so the samples go stale)")
+        # Timing from the simulator's own receive stamps (outside the firmware, and not subject to
+        # candump's drops under the flood's load): 3 periods + up to one period of phase = 80 ms,
+        # + 20 ms for one late firmware cycle in the emulated VM.
+        mono_last = mru[idx - 1]["mono_ns"]
+        zc = next((r for r in cmd if r["mono_ns"] > mono_last and r["all_zero"] == 1), None)
+        dz = (zc["mono_ns"] - mono_last) * 1e-6 if zc else float("inf")
+        check(dz <= 80 + 20, f"...the first all-zero RawCommand {dz:.1f} ms after the last good telegram <= 80 + 20 ms")
+    gs = poll.between(10.2, 10.45)
+    check(len(gs) >= 1 and all("motion_stale" in (status_field(r[2], "alarms") or "")
+                               and status_field(r[2], "state") == "disarmed" for r in gs),
+          f"...status shows alarm motion_stale and disarmed during the garbage ({len(gs)} replies)")
+    check(rearm.get("arm", "").startswith("ok armed"),
+          f"after the garbage the firmware re-arms on good telegrams (clear: {rearm.get('clear')!r}, arm: "
+          f"{rearm.get('arm')!r})")
+    late = [x for x in xf if t0w + 11.2 <= x["t"] <= t0w + 12.0]
+    check(any(any(cs.cmd_list(x["msg"])) for x in late), "...and commands thrust again")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("test", choices=["attitude", "drills", "latency", "case_vi", "faults"])
+    ap.add_argument("--rov-sim", required=True)
+    ap.add_argument("--firmware", required=True)
+    ap.add_argument("--scenario", required=True)
+    ap.add_argument("--can-scenarios", required=True)
+    ap.add_argument("--workdir", required=True)
+    a = ap.parse_args()
+    if not os.path.exists("/sys/class/net/vcan0"):
+        print("SKIP: no vcan0 here (run through tests/vcan/with_vcan.sh)")
+        return SKIP
+    {"attitude": test_attitude, "drills": test_drills, "latency": test_latency, "case_vi": test_case_vi,
+     "faults": test_faults}[a.test](a)
+    print(f"{'FAILED: ' + '; '.join(failures) if failures else 'all checks passed'}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
