@@ -7,6 +7,12 @@
 //   heading DEG    -> "ok heading DEG"                 yaw reference [deg], nearest equivalent angle
 //   clear          -> "ok cleared"                     clear latched alarms whose cause is gone
 //   status         -> "status state=... alarms=... latched=... heading_deg=... ..." (one line)
+//                     key=value fields: state, alarms, failed ESCs, attitude and references,
+//                     loop statistics (cycles, overruns, missed, wake_p50/p99/max_us), log
+//                     counters, CAN send counters (can_enobufs, can_dropped_transfers, ...),
+//                     MRU parser counters (mru_checksum_errors, mru_garbage_bytes, ...; the
+//                     loop statistics and counters refresh once a second), then escN=alive|
+//                     silent,rpm=,V=,A=,K=,err= per thruster
 //   anything else  -> "error unknown command '...'"
 // The server is non-blocking and serviced from the loop: at most 4 clients, 4 lines per
 // client per cycle, so a flooding client cannot stall the loop.

@@ -107,7 +107,7 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   notify.send("READY=1");
   std::fprintf(stderr, "rov_firmware: running at %.0f Hz on %s and %s, commands on %s\n", cfg.rate_hz,
                cfg.can_interface.c_str(), cfg.mru_device.c_str(), cfg.command_socket.c_str());
-  char extra[512] = {};
+  char extra[768] = {};
   std::int64_t prev_wake = 0;
   fw::WatchdogFeeder watchdog(notify.watchdog_ns());
   bool overran = false;
@@ -126,7 +126,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
           extra, sizeof extra,
           "cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
           "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu can_eagain=%llu "
-          "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu",
+          "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu mru_frames_ok=%llu "
+          "mru_checksum_errors=%llu mru_malformed=%llu mru_garbage_bytes=%llu mru_out_of_range=%llu",
           static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
           static_cast<unsigned long long>(st.missed_periods), static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
           static_cast<long long>(st.wake.percentile_ns(0.99) / 1000), static_cast<long long>(st.wake.max_ns() / 1000),
@@ -136,7 +137,13 @@ int run(const rov::fw::FirmwareConfig& cfg) {
           static_cast<unsigned long long>(bus.counters().tx.eagain),
           static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),
           static_cast<unsigned long long>(bus.counters().tx.partial_transfers),
-          static_cast<unsigned long long>(bus.counters().rx.kernel_overflow));
+          static_cast<unsigned long long>(bus.counters().rx.kernel_overflow),
+          static_cast<unsigned long long>(mru.parser_counters().frames_ok),
+          static_cast<unsigned long long>(mru.parser_counters().checksum_errors),
+          static_cast<unsigned long long>(mru.parser_counters().malformed + mru.parser_counters().truncated +
+                                          mru.parser_counters().too_long),
+          static_cast<unsigned long long>(mru.parser_counters().garbage_bytes),
+          static_cast<unsigned long long>(mru.parser_counters().out_of_range));
       app.set_status_extra(extra);
     }
     overran = sched.end_cycle(wake);

@@ -699,6 +699,21 @@ def test_faults(a):
     check(len(gs) >= 1 and all("motion_stale" in (status_field(r[2], "alarms") or "")
                                and status_field(r[2], "state") == "disarmed" for r in gs),
           f"...status shows alarm motion_stale and disarmed during the garbage ({len(gs)} replies)")
+    # The parser counts what it dropped (the firmware's status line refreshes its counters once a
+    # second): checksum errors and skipped garbage bytes rise over the garbage and not before it.
+    def counter(replies, key):
+        vals = [int(v) for v in (status_field(r[2], key) for r in replies) if v is not None]
+        return vals[-1] if vals else None
+
+    before, after_g = poll.between(8.5, 9.9), poll.between(11.7, dur)
+    cs_b, cs_a = counter(before, "mru_checksum_errors"), counter(after_g, "mru_checksum_errors")
+    gb_b, gb_a = counter(before, "mru_garbage_bytes"), counter(after_g, "mru_garbage_bytes")
+    print(f"MEASURED garbage counters: checksum errors {cs_b} -> {cs_a}, garbage bytes {gb_b} -> {gb_a}", flush=True)
+    check(cs_b == 0 and cs_a is not None and cs_a >= 10,
+          f"...the firmware's status counts the bad checksums: 0 before the garbage ({cs_b}), >= 10 after it "
+          f"({cs_a}; 25 periods of a bad pair were sent)")
+    check(gb_b is not None and gb_a is not None and gb_a > gb_b,
+          f"...and the noise bytes it skipped ({gb_b} -> {gb_a})")
     check(rearm.get("arm", "").startswith("ok armed"),
           f"after the garbage the firmware re-arms on good telegrams (clear: {rearm.get('clear')!r}, arm: "
           f"{rearm.get('arm')!r})")

@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "rov/core/skew.hpp"
+
 namespace rov::core {
 
 template <typename S>
@@ -118,13 +120,7 @@ class EulerKinematics {
   }
   [[nodiscard]] const Mat3& rotation() const { return r_; }
 
-  static Mat3 skew(const Vec3& a) {
-    Mat3 m;
-    m << S(0), -a(2), a(1),  //
-        a(2), S(0), -a(0),   //
-        -a(1), a(0), S(0);
-    return m;
-  }
+  static Mat3 skew(const Vec3& a) { return rov::core::skew<S>(a); }
 
  private:
   bool regular_ = false;

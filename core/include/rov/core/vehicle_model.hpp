@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "rov/core/skew.hpp"
+
 namespace rov::core {
 
 template <typename S>
@@ -45,11 +47,7 @@ class VehicleModel {
 
   [[nodiscard]] const VehicleParams<S>& params() const { return p_; }
 
-  static Mat3 skew(const Vec3& a) {
-    Mat3 m;
-    m << S(0), -a(2), a(1), a(2), S(0), -a(0), -a(1), a(0), S(0);
-    return m;
-  }
+  static Mat3 skew(const Vec3& a) { return rov::core::skew<S>(a); }
 
   [[nodiscard]] Mat3 inertia_about_origin() const {
     const Mat3 srg = skew(p_.r_g_m);
