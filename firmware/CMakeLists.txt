@@ -2,11 +2,18 @@
 # tests drive the application, supervisor and loop arithmetic with HAL fakes.
 find_package(Threads REQUIRED)
 
-add_library(rov_firmware_lib STATIC
-  src/app.cpp src/commands.cpp src/firmware_config.cpp src/rt_loop.cpp src/sd_notify.cpp src/supervisor.cpp
-  src/telemetry.cpp)
+# Every firmware/src/*.cpp but the executable's own main.cpp and version.cpp.
+file(GLOB _rov_fw_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(REMOVE_ITEM _rov_fw_src ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp)
+add_library(rov_firmware_lib STATIC ${_rov_fw_src})
 target_include_directories(rov_firmware_lib PUBLIC src)
 target_link_libraries(rov_firmware_lib PUBLIC rov_core rov_hal rov_config Threads::Threads PRIVATE rov_warnings)
+# The operator link: MAVLink protocol code (hal/mavlink) and its UDP transport (hal/linux_udp).
+foreach(_lib rov_mavlink rov_hal_linux_udp)
+  if(TARGET ${_lib})
+    target_link_libraries(rov_firmware_lib PUBLIC ${_lib})
+  endif()
+endforeach()
 
 # The commit goes into --version, refreshed at build time: rov_firmware_version runs
 # cmake/git_version.cmake at every build, which rewrites the generated header only when the

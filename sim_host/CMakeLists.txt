@@ -14,10 +14,13 @@ target_compile_definitions(rov_sim PRIVATE ROV_SIM_PLOT_DIR_DEFAULT="${CMAKE_CUR
 
 # Host-in-the-loop: the simulated vehicle's ESC nodes on SocketCAN and its MRU on a pty,
 # for a real rov_firmware (`rov_sim hil`, sim_host/hil/hil_sim.hpp).
-add_library(rov_hil_lib STATIC hil/mru_out.cpp hil/esc_bus.cpp hil/faults.cpp hil/hil_sim.cpp hil/hil_main.cpp)
+# The pilot (hil/pilot.hpp, --mavlink) encodes with the MAVLink C library generated from the
+# pinned pymavlink (hal/mavlink: rov_mavlink_c), not with the firmware's own link code.
+add_library(rov_hil_lib STATIC hil/mru_out.cpp hil/esc_bus.cpp hil/faults.cpp hil/pilot.cpp hil/hil_sim.cpp
+                               hil/hil_main.cpp)
 target_include_directories(rov_hil_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/hil)
 target_link_libraries(rov_hil_lib PUBLIC rov_sim_lib rov_plant rov_config rov_dronecan rov_hal_linux_can
-                      rov_hal_linux_serial PRIVATE rov_warnings)
+                      rov_hal_linux_serial PRIVATE rov_warnings rov_mavlink_c)
 find_package(Threads REQUIRED)
 target_link_libraries(rov_hil_lib PUBLIC Threads::Threads)
 target_link_libraries(rov_sim PRIVATE rov_hil_lib)

@@ -22,12 +22,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The dronecan reference stack comes from PyPI; Debian's python is externally managed, so
-# it goes into a venv that also sees Debian's pynmea2 and python-can.
+# The dronecan reference stack, pymavlink (mavgen for the build, and the ground station of the
+# tests) and MAVProxy come from PyPI, pinned; Debian's python is externally managed, so they
+# go into a venv that also sees Debian's pynmea2 and python-can.
 venv=${ROV_VENV:-${XDG_CACHE_HOME:-$HOME/.cache}/rov-venv}
-if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import dronecan, pynmea2, can" 2>/dev/null; then
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import dronecan, pynmea2, can, MAVProxy; from importlib.metadata import version as v; assert v('pymavlink') == '2.4.49' and v('MAVProxy') == '1.8.75'" 2>/dev/null; then
   /usr/bin/python3 -m venv --system-site-packages "$venv"
-  "$venv/bin/python" -m pip install -q --disable-pip-version-check "dronecan==1.0.27"
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check "dronecan==1.0.27" "pymavlink==2.4.49" \
+    "defusedxml==0.7.1" "pyserial==3.5" "pynmeagps==1.1.8"
+  # MAVProxy without its optional GUI/map stack (vtk, opencv, a newer matplotlib and numpy
+  # that would shadow Debian's): the console ground station needs only the packages above
+  # and Debian's numpy.
+  "$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps "MAVProxy==1.8.75"
 fi
 echo "test python: $venv/bin/python"
 

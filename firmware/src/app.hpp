@@ -3,11 +3,16 @@
 // and a fake clock, and the target links the SocketCAN and serial backends).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
 #include "commands.hpp"
 #include "firmware_config.hpp"
+#include "link_failsafe.hpp"
+#include "motor_test.hpp"
+#include "operator_port.hpp"
+#include "pilot_modes.hpp"
 #include "rov/config/six_dof.hpp"
 #include "rov/hal/control_cycle.hpp"
 #include "rov/hal/esc.hpp"
@@ -25,7 +30,7 @@ class BusHealth {
   [[nodiscard]] virtual bool bus_off() const = 0;
 };
 
-class FirmwareApp {
+class FirmwareApp final : public OperatorPort {
  public:
   using Controller = rov::config::SixDofController;
   using Io = rov::hal::SixDofIo<Controller, 8>;
@@ -45,6 +50,28 @@ class FirmwareApp {
   /// Executes an operator command; writes the one-line reply.
   void command(const Command& c, std::int64_t now_ns, char* reply, std::size_t n);
 
+  // OperatorPort (operator_port.hpp): the MAVLink link and the maintenance socket.
+  void gcs_heartbeat(std::int64_t now_ns) override { link_fs_.on_heartbeat(now_ns); }
+  void manual_control(const PilotSticks& s, std::int64_t now_ns) override;
+  OpReply arm(bool arm, bool force, bool from_link, std::int64_t now_ns) override;
+  OpReply set_mode(std::uint32_t custom_mode, bool from_link, std::int64_t now_ns) override;
+  OpReply motor_test(int motor, double throttle_pct, double seconds, std::int64_t now_ns) override;
+  [[nodiscard]] const VehicleState& state() const override { return state_; }
+  bool pop_status_text(StatusText& out) override;
+  OperatorParams& params() override { return params_; }
+
+  /// Queues a STATUSTEXT (printf-style, cut at 50 characters). The oldest is dropped when
+  /// the queue is full (counted).
+  void say(Severity sev, const char* fmt, ...) __attribute__((format(printf, 3, 4)));
+  [[nodiscard]] std::uint64_t status_texts_dropped() const { return texts_dropped_; }
+  [[nodiscard]] FlightMode mode() const { return modes_.mode(); }
+  [[nodiscard]] const LinkFailsafe& link_failsafe() const { return link_fs_; }
+  [[nodiscard]] const PilotModes& pilot_modes() const { return modes_; }
+  /// Per-DOF wrench the working thrusters deliver (ThrusterAllocator::deliverable()).
+  [[nodiscard]] const PilotModes::Vec6& deliverable() const { return deliverable_; }
+  /// Work time of the loop as a share of the period [%], for SYS_STATUS.load (set by the loop's owner).
+  void set_loop_load_pct(double pct) { state_.loop_load_pct = pct; }
+
   /// Sends zero thrust (shutdown, or before leaving the loop).
   rov::hal::Status send_zero();
 
@@ -59,6 +86,12 @@ class FirmwareApp {
  private:
   SupervisorInputs inputs(std::int64_t now_ns) const;
   void rebuild_allocation();
+  [[nodiscard]] bool armed() const { return sup_.state() == ArmState::kArmed; }
+  /// The pose of the last sample, heading continuous [m, rad].
+  [[nodiscard]] PilotModes::Vec6 pose() const;
+  void announce_alarms(std::int64_t now_ns);
+  void fill_state(std::int64_t now_ns);
+  void log_cycle(std::int64_t now_ns, std::int64_t wake_latency_ns);
 
   const FirmwareConfig& cfg_;
   rov::hal::MotionSensor& sensor_;
@@ -72,6 +105,21 @@ class FirmwareApp {
   Cycle cycle_;
   Supervisor sup_;
   Controller::Reference ref_;
+  OperatorParams params_;
+  PilotModes modes_;
+  LinkFailsafe link_fs_;
+  ButtonDecoder buttons_;
+  PilotSticks sticks_{};
+  MotorTest motor_test_;
+  PilotModes::Vec6 deliverable_ = PilotModes::Vec6::Zero();
+  std::array<rov::core::ThrustCurve<double>, 8> curves_{};
+  VehicleState state_{};
+  std::int64_t start_ns_ = 0;
+  std::uint32_t announced_ = 0;                 ///< alarm bits announced and still active
+  std::array<std::int64_t, 8> announced_ns_{};  ///< when each alarm bit was last announced
+  std::array<StatusText, 16> texts_{};
+  std::size_t text_head_ = 0, text_count_ = 0;
+  std::uint64_t texts_dropped_ = 0;
   rov::hal::CycleReport last_{};
   bool last_stale_ = true;
   bool last_nonfinite_ = false;

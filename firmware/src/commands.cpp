@@ -14,59 +14,137 @@
 namespace rov::fw {
 
 namespace {
+
 bool word_is(const char* s, std::size_t n, const char* w) {
   const std::size_t k = std::strlen(w);
   return n == k && std::strncmp(s, w, k) == 0;
 }
+
+bool is_space(char c) { return c == ' ' || c == '\t'; }
+
+Command make(CommandKind k) {
+  Command c;
+  c.kind = k;
+  return c;
+}
+
+Command invalid(const char* why) {
+  Command c;
+  c.kind = CommandKind::kInvalid;
+  c.error = why;
+  return c;
+}
+
+/// Locale-independent decimal [-|+]digits[.digits] (also "5." and ".5"), at most 24 characters,
+/// |value| <= 1e6. `sign`: a leading sign allowed; `fraction`: a '.' allowed.
+bool parse_decimal(const char* s, std::size_t n, bool sign, bool fraction, double& out) {
+  if (n == 0 || n > 24) return false;
+  double v = 0.0, scale = 1.0;
+  bool neg = false, dot = false, digit = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const char ch = s[k];
+    if (k == 0 && sign && (ch == '-' || ch == '+')) {
+      neg = ch == '-';
+    } else if (ch == '.' && fraction && !dot) {
+      dot = true;
+    } else if (ch >= '0' && ch <= '9') {
+      digit = true;
+      if (dot) {
+        scale /= 10.0;
+        v += (ch - '0') * scale;
+      } else {
+        v = v * 10.0 + (ch - '0');
+      }
+    } else {
+      return false;
+    }
+  }
+  if (!digit || !std::isfinite(v) || v > 1e6) return false;
+  out = neg ? -v : v;
+  return true;
+}
+
+/// Splits [s, s + n) at spaces/tabs into at most `cap` words; returns the word count, or cap + 1
+/// when there are more.
+struct Word {
+  const char* s = nullptr;
+  std::size_t n = 0;
+};
+std::size_t split(const char* s, std::size_t n, Word* words, std::size_t cap) {
+  std::size_t count = 0, i = 0;
+  while (i < n) {
+    while (i < n && is_space(s[i])) ++i;
+    if (i == n) break;
+    const std::size_t b = i;
+    while (i < n && !is_space(s[i])) ++i;
+    if (count == cap) return cap + 1;
+    words[count++] = Word{s + b, i - b};
+  }
+  return count;
+}
+
+Command parse_mode(const char* arg, std::size_t al) {
+  Word w[1];
+  const std::size_t k = split(arg, al, w, 1);
+  if (k != 1) return invalid("mode needs one name, e.g. mode MANUAL");
+  char name[16];
+  if (w[0].n >= sizeof name) return invalid("mode: unknown flight mode");
+  std::memcpy(name, w[0].s, w[0].n);
+  name[w[0].n] = '\0';
+  Command c = make(CommandKind::kMode);
+  if (!parse_flight_mode(name, c.mode)) return invalid("mode: unknown flight mode");
+  return c;
+}
+
+Command parse_motor_test(const char* arg, std::size_t al) {
+  Word w[3];
+  const std::size_t k = split(arg, al, w, 3);
+  if (k == 1 && word_is(w[0].s, w[0].n, "stop")) return make(CommandKind::kMotorTestStop);
+  if (k != 3) return invalid("motor-test needs MOTOR THROTTLE_PCT SECONDS");
+  Command c = make(CommandKind::kMotorTest);
+  double motor = 0.0;
+  if (!parse_decimal(w[0].s, w[0].n, false, false, motor) || motor < 1.0 || motor > 99.0) {
+    return invalid("motor-test: MOTOR must be a whole number 1..99");
+  }
+  if (!parse_decimal(w[1].s, w[1].n, true, true, c.throttle_pct) || c.throttle_pct < -100.0 || c.throttle_pct > 100.0) {
+    return invalid("motor-test: THROTTLE_PCT must be -100..100");
+  }
+  if (!parse_decimal(w[2].s, w[2].n, false, true, c.seconds) || c.seconds <= 0.0 || c.seconds > 3600.0) {
+    return invalid("motor-test: SECONDS must be > 0 and <= 3600");
+  }
+  c.motor = static_cast<int>(motor);
+  return c;
+}
+
 }  // namespace
 
 Command parse_command(const char* line, std::size_t n) {
-  Command c;
+  if (line == nullptr) n = 0;
   // Trim spaces and a trailing CR.
   while (n > 0 && (line[n - 1] == ' ' || line[n - 1] == '\r' || line[n - 1] == '\t')) --n;
   std::size_t i = 0;
-  while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
+  while (i < n && is_space(line[i])) ++i;
   const char* w = line + i;
   std::size_t wl = 0;
-  while (i + wl < n && line[i + wl] != ' ' && line[i + wl] != '\t') ++wl;
+  while (i + wl < n && !is_space(line[i + wl])) ++wl;
   const char* arg = w + wl;
   std::size_t al = n - i - wl;
-  while (al > 0 && (*arg == ' ' || *arg == '\t')) {
+  while (al > 0 && is_space(*arg)) {
     ++arg;
     --al;
   }
-  if (word_is(w, wl, "arm") && al == 0) return {CommandKind::kArm, 0.0, ""};
-  if (word_is(w, wl, "disarm") && al == 0) return {CommandKind::kDisarm, 0.0, ""};
-  if (word_is(w, wl, "clear") && al == 0) return {CommandKind::kClear, 0.0, ""};
-  if (word_is(w, wl, "status") && al == 0) return {CommandKind::kStatus, 0.0, ""};
+  if (word_is(w, wl, "arm") && al == 0) return make(CommandKind::kArm);
+  if (word_is(w, wl, "disarm") && al == 0) return make(CommandKind::kDisarm);
+  if (word_is(w, wl, "clear") && al == 0) return make(CommandKind::kClear);
+  if (word_is(w, wl, "status") && al == 0) return make(CommandKind::kStatus);
   if (word_is(w, wl, "heading")) {
-    // Locale-independent decimal: [-]digits[.digits]
-    if (al == 0 || al > 24) return {CommandKind::kInvalid, 0.0, "heading needs a number of degrees"};
-    double v = 0.0, scale = 1.0;
-    bool neg = false, dot = false, digit = false;
-    for (std::size_t k = 0; k < al; ++k) {
-      const char ch = arg[k];
-      if (k == 0 && (ch == '-' || ch == '+')) {
-        neg = ch == '-';
-      } else if (ch == '.' && !dot) {
-        dot = true;
-      } else if (ch >= '0' && ch <= '9') {
-        digit = true;
-        if (dot) {
-          scale /= 10.0;
-          v += (ch - '0') * scale;
-        } else {
-          v = v * 10.0 + (ch - '0');
-        }
-      } else {
-        return {CommandKind::kInvalid, 0.0, "heading needs a number of degrees"};
-      }
-    }
-    if (!digit || !std::isfinite(v) || v > 1e6)
-      return {CommandKind::kInvalid, 0.0, "heading needs a number of degrees"};
-    return {CommandKind::kHeading, neg ? -v : v, ""};
+    Command c = make(CommandKind::kHeading);
+    if (!parse_decimal(arg, al, true, true, c.value)) return invalid("heading needs a number of degrees");
+    return c;
   }
-  return {CommandKind::kInvalid, 0.0, "unknown command"};
+  if (word_is(w, wl, "mode")) return parse_mode(arg, al);
+  if (word_is(w, wl, "motor-test")) return parse_motor_test(arg, al);
+  return invalid("unknown command");
 }
 
 CommandServer::~CommandServer() { close(); }

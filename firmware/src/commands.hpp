@@ -6,6 +6,15 @@
 //   disarm         -> "ok disarmed"                    zero thrust from the next cycle
 //   heading DEG    -> "ok heading DEG"                 yaw reference [deg], nearest equivalent angle
 //   clear          -> "ok cleared"                     clear latched alarms whose cause is gone
+//   mode NAME      -> "ok mode NAME" | "error <why>"   flight mode by ArduSub name, case-insensitive:
+//                     STABILIZE ACRO ALT_HOLD AUTO GUIDED CIRCLE SURFACE POSHOLD MANUAL
+//                     MOTOR_DETECT SURFTRAK (operator_port.hpp FlightMode)
+//   motor-test N THROTTLE SECONDS
+//                  -> "ok motor-test ..." | "error <why>"  spin motor N (1.., the vehicle file's
+//                     N-th thruster) at THROTTLE percent of the ESC command range (-100..100,
+//                     positive pushes along the thruster's direction) for SECONDS (> 0);
+//                     disarmed only, bounded by MOT_TEST_MAX_PCT / MOT_TEST_MAX_S (motor_test.hpp).
+//                     `motor-test stop` ends a running test.
 //   status         -> "status state=... alarms=... latched=... heading_deg=... ..." (one line)
 //                     key=value fields: state, alarms, failed ESCs, attitude and references,
 //                     loop statistics (cycles, overruns, missed, wake_p50/p99/max_us), log
@@ -14,6 +23,8 @@
 //                     loop statistics and counters refresh once a second), then escN=alive|
 //                     silent,rpm=,V=,A=,K=,err= per thruster
 //   anything else  -> "error unknown command '...'"
+// Numbers are locale-independent decimals, [-|+]digits[.digits] (N: digits only), at most 24
+// characters; a malformed line gets "error <what is wrong>" on one line.
 // The server is non-blocking and serviced from the loop: at most 4 clients, 4 lines per
 // client per cycle, so a flooding client cannot stall the loop.
 #pragma once
@@ -23,14 +34,30 @@
 #include <cstdint>
 #include <string>
 
+#include "operator_port.hpp"
+
 namespace rov::fw {
 
-enum class CommandKind : std::uint8_t { kArm, kDisarm, kHeading, kClear, kStatus, kInvalid };
+enum class CommandKind : std::uint8_t {
+  kArm,
+  kDisarm,
+  kHeading,
+  kClear,
+  kStatus,
+  kMode,           ///< `mode NAME`: mode
+  kMotorTest,      ///< `motor-test N THROTTLE SECONDS`: motor, throttle_pct, seconds
+  kMotorTestStop,  ///< `motor-test stop`
+  kInvalid
+};
 
 struct Command {
   CommandKind kind = CommandKind::kInvalid;
-  double value = 0.0;      ///< heading [deg] for kHeading
-  const char* error = "";  ///< why kInvalid
+  double value = 0.0;                     ///< heading [deg] for kHeading
+  const char* error = "";                 ///< why kInvalid (static text, never empty for kInvalid)
+  FlightMode mode = FlightMode::kManual;  ///< kMode
+  int motor = 0;                          ///< kMotorTest: 1-based motor (thruster) number
+  double throttle_pct = 0.0;              ///< kMotorTest: [-100, 100] percent of the ESC command range
+  double seconds = 0.0;                   ///< kMotorTest: (0, 3600] [s]
 };
 
 /// Parses one line (without the newline). Pure; no allocation.

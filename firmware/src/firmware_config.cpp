@@ -2,9 +2,116 @@
 
 #include <toml++/toml.h>
 
+#include "params.hpp"
 #include "rov/config/toml_reader.hpp"
 
 namespace rov::fw {
+namespace {
+
+// A numeric key in the range of its MAVLink parameter (params.cpp), so a value the file
+// accepts is one PARAM_SET would accept too.
+double param_number(rov::config::TomlReader& r, const toml::table& t, const char* key, const char* param, double dflt) {
+  const int i = find_param(param);
+  const ParamSpec& s = param_spec(static_cast<std::size_t>(i));
+  return r.number(t, "pilot", key, dflt, s.min, s.max);
+}
+
+FailsafeAction failsafe_action(rov::config::TomlReader& r, const toml::table& t, const char* key, FailsafeAction dflt) {
+  static constexpr const char* kNames[] = {"disabled", "warn", "disarm"};
+  const std::string v = r.string(t, "pilot", key, std::string(kNames[static_cast<int>(dflt)]));
+  for (int i = 0; i < 3; ++i) {
+    if (v == kNames[i]) return static_cast<FailsafeAction>(i);
+  }
+  if (r.ok()) {
+    r.fail(t.get(key), std::string("pilot.") + key, "must be \"disarm\", \"warn\" or \"disabled\", not \"" + v + "\"");
+  }
+  return dflt;
+}
+
+// [pilot]: the operator parameters at start (OperatorParams; names and ranges in params.cpp)
+// and the flight mode at start.
+void read_pilot(rov::config::TomlReader& r, const toml::table& t, FirmwareConfig& c) {
+  r.only_keys(t, "pilot",
+              {"initial_mode", "gain", "gain_min", "gain_max", "gain_steps", "wrench_fraction", "max_yaw_rate_deg_s",
+               "fs_pilot_input", "fs_pilot_timeout_s", "fs_gcs", "fs_gcs_timeout_s", "motor_test_max_throttle_pct",
+               "motor_test_max_s"});
+  OperatorParams& p = c.pilot;
+  const std::string mode = r.string(t, "pilot", "initial_mode", std::string(to_string(c.initial_mode)));
+  if (r.ok() && !parse_flight_mode(mode.c_str(), c.initial_mode)) {
+    r.fail(t.get("initial_mode"), "pilot.initial_mode", "unknown flight mode \"" + mode + "\"");
+  }
+  p.pilot_gain = param_number(r, t, "gain", "JS_GAIN_DEFAULT", p.pilot_gain);
+  p.pilot_gain_min = param_number(r, t, "gain_min", "JS_GAIN_MIN", p.pilot_gain_min);
+  p.pilot_gain_max = param_number(r, t, "gain_max", "JS_GAIN_MAX", p.pilot_gain_max);
+  {
+    const ParamSpec& s = param_spec(static_cast<std::size_t>(find_param("JS_GAIN_STEPS")));
+    p.pilot_gain_steps =
+        static_cast<int>(r.integer(t, "pilot", "gain_steps", p.pilot_gain_steps, static_cast<std::int64_t>(s.min),
+                                   static_cast<std::int64_t>(s.max)));
+  }
+  p.pilot_wrench_fraction = param_number(r, t, "wrench_fraction", "PILOT_WRENCH_FRC", p.pilot_wrench_fraction);
+  p.max_yaw_rate_deg_s = param_number(r, t, "max_yaw_rate_deg_s", "PILOT_YAW_RATE", p.max_yaw_rate_deg_s);
+  p.fs_pilot_input = failsafe_action(r, t, "fs_pilot_input", p.fs_pilot_input);
+  p.fs_pilot_timeout_s = param_number(r, t, "fs_pilot_timeout_s", "FS_PILOT_TIMEOUT", p.fs_pilot_timeout_s);
+  p.fs_gcs = failsafe_action(r, t, "fs_gcs", p.fs_gcs);
+  p.fs_gcs_timeout_s = param_number(r, t, "fs_gcs_timeout_s", "FS_GCS_TIMEOUT", p.fs_gcs_timeout_s);
+  p.motor_test_max_throttle_pct =
+      param_number(r, t, "motor_test_max_throttle_pct", "MOT_TEST_MAX_PCT", p.motor_test_max_throttle_pct);
+  p.motor_test_max_s = param_number(r, t, "motor_test_max_s", "MOT_TEST_MAX_S", p.motor_test_max_s);
+  if (r.ok() && !(p.pilot_gain_min < p.pilot_gain_max)) {
+    r.fail(t.get("gain_min"), "pilot.gain_min", "must be below gain_max");
+  }
+  if (r.ok() && !(p.pilot_gain_min <= p.pilot_gain && p.pilot_gain <= p.pilot_gain_max)) {
+    r.fail(t.get("gain"), "pilot.gain", "must be within [gain_min, gain_max]");
+  }
+}
+
+bool valid_address(const std::string& a) {
+  // Numeric IPv4 (d.d.d.d) or IPv6 (hex digits, ':' and '.'); the socket layer checks the rest.
+  if (a.empty() || a.size() > 45) return false;
+  int dots = 0;
+  bool colon = false;
+  for (char ch : a) {
+    const bool hex = (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'f') || (ch >= 'A' && ch <= 'F');
+    if (ch == '.') ++dots;
+    if (ch == ':') colon = true;
+    if (!hex && ch != '.' && ch != ':') return false;
+  }
+  return colon || dots == 3;
+}
+
+// [mavlink]: the operator link (operator_link.hpp).
+void read_mavlink(rov::config::TomlReader& r, const toml::table& t, MavlinkConfig& m) {
+  const std::string p = "mavlink";
+  r.only_keys(t, p, {"enabled", "bind", "port", "topside", "sysid", "compid", "gcs_sysid", "rx_budget"});
+  m.enabled = r.boolean(t, p, "enabled", m.enabled);
+  m.bind = r.string(t, p, "bind", m.bind);
+  if (r.ok() && !valid_address(m.bind)) {
+    r.fail(t.get("bind"), "mavlink.bind", "must be a numeric IPv4 or IPv6 address (e.g. \"0.0.0.0\")");
+  }
+  m.port = static_cast<int>(r.integer(t, p, "port", m.port, 0, 65535));  // 0: any free port (tests)
+  m.topside = r.string(t, p, "topside", m.topside);
+  if (r.ok() && !m.topside.empty()) {
+    const bool v6 = m.topside.front() == '[';
+    const auto colon = v6 ? m.topside.find("]:") : m.topside.rfind(':');
+    const std::string host = colon == std::string::npos ? "" : m.topside.substr(v6 ? 1 : 0, v6 ? colon - 1 : colon);
+    const std::string port = colon == std::string::npos ? "" : m.topside.substr(colon + (v6 ? 2 : 1));
+    const bool port_ok = !port.empty() && port.size() <= 5 &&
+                         port.find_first_not_of("0123456789") == std::string::npos && std::stol(port) >= 1 &&
+                         std::stol(port) <= 65535;
+    if (!valid_address(host) || !port_ok || (!v6 && host.find(':') != std::string::npos)) {
+      r.fail(t.get("topside"), "mavlink.topside",
+             "must be \"\" or \"IP:PORT\" (\"[IPv6]:PORT\"), e.g. \"192.168.2.1:14550\"");
+    }
+  }
+  m.sysid = static_cast<int>(r.integer(t, p, "sysid", m.sysid, 1, 255));
+  m.compid = static_cast<int>(r.integer(t, p, "compid", m.compid, 1, 255));
+  m.gcs_sysid = static_cast<int>(r.integer(t, p, "gcs_sysid", m.gcs_sysid, 1, 255));
+  if (r.ok() && m.gcs_sysid == m.sysid) r.fail(t.get("gcs_sysid"), "mavlink.gcs_sysid", "must differ from sysid");
+  m.rx_budget = static_cast<int>(r.integer(t, p, "rx_budget", m.rx_budget, 1, 64));
+}
+
+}  // namespace
 
 bool load_firmware_config(const std::string& path, FirmwareConfig& out, std::string& error) {
   rov::config::TomlReader r(path);
@@ -13,7 +120,7 @@ bool load_firmware_config(const std::string& path, FirmwareConfig& out, std::str
     return false;
   }
   const toml::table& root = *r.root();
-  r.only_keys(root, "", {"firmware", "can", "mru", "controller"});
+  r.only_keys(root, "", {"firmware", "can", "mru", "controller", "pilot", "mavlink"});
   FirmwareConfig c;
   c.file = path;
   if (const toml::table* t = r.table(root, "", "firmware", true)) {
@@ -75,6 +182,8 @@ bool load_firmware_config(const std::string& path, FirmwareConfig& out, std::str
       r.fail(t->get("dofs"), "controller.dofs", "roll and pitch control need rates; EM3000 gives attitude only");
     }
   }
+  if (const toml::table* t = r.ok() ? r.table(root, "", "pilot", false) : nullptr) read_pilot(r, *t, c);
+  if (const toml::table* t = r.ok() ? r.table(root, "", "mavlink", false) : nullptr) read_mavlink(r, *t, c.mavlink);
   if (r.ok()) {
     rov::config::SixDofAllocator alloc;
     const auto err = rov::config::make_allocator(c.vehicle, c.controller.dof_mask, 0U, alloc);

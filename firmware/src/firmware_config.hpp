@@ -7,10 +7,23 @@
 #include <cstdint>
 #include <string>
 
+#include "operator_port.hpp"
 #include "rov/config/six_dof.hpp"
 #include "rov/config/vehicle.hpp"
 
 namespace rov::fw {
+
+/// [mavlink]: the operator link (MAVLink 2 over UDP; firmware/src/operator_link.hpp).
+struct MavlinkConfig {
+  bool enabled = true;
+  std::string bind = "0.0.0.0";  ///< numeric IPv4 or IPv6 address to listen on
+  int port = 14550;              ///< UDP port (BlueOS's "GCS Server Link" is 0.0.0.0:14550)
+  std::string topside;           ///< "" or "IP:PORT": fixed destination (BlueOS: "192.168.2.1:14550")
+  int sysid = 1;                 ///< our MAVLink system id (MAV_SYSTEM_ID)
+  int compid = 1;                ///< our component id (MAV_COMP_ID_AUTOPILOT1)
+  int gcs_sysid = 255;           ///< the only system obeyed (SYSID_MYGCS)
+  int rx_budget = 32;            ///< datagrams taken per cycle; the rest wait in the kernel
+};
 
 struct FirmwareConfig {
   std::string file;
@@ -32,6 +45,11 @@ struct FirmwareConfig {
   bool mru_euler_rates = false;  ///< $PSXN,24 carries Euler-angle rates, not body rates
   // [controller]
   rov::config::ControllerSettings controller;
+  // [pilot]: the operator parameters' values at start, and the mode at start.
+  OperatorParams pilot;
+  FlightMode initial_mode = FlightMode::kStabilize;
+  // [mavlink]
+  MavlinkConfig mavlink;
 };
 
 /// Loads and validates. On failure: false and one line "FILE:LINE: KEY: what is wrong".

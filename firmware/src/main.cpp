@@ -14,8 +14,10 @@
 #include "app.hpp"
 #include "commands.hpp"
 #include "firmware_config.hpp"
+#include "operator_link.hpp"
 #include "rov/hal/linux_can/dronecan_thruster_bus.hpp"
 #include "rov/hal/linux_serial/serial_mru.hpp"
+#include "rov/hal/linux_udp/udp_link.hpp"
 #include "rt_loop.hpp"
 #include "sd_notify.hpp"
 #include "telemetry.hpp"
@@ -51,6 +53,7 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   for (std::size_t j = 0; j < bc.thruster_count; ++j) {
     bc.thrusters[j].esc_index = static_cast<std::uint8_t>(cfg.vehicle.thrusters[j].esc_index);
     bc.thrusters[j].curve = config::thrust_curve(cfg.vehicle.thrusters[j]);
+    bc.thrusters[j].reversed = cfg.vehicle.thrusters[j].reversed;
   }
   hal::linux_can::DroneCanThrusterBus bus(bc);
   if (bus.open() != hal::Status::kOk) {
@@ -83,6 +86,18 @@ int run(const rov::fw::FirmwareConfig& cfg) {
     log.stop();
     return 1;
   }
+  // The operator link (MAVLink over UDP): bound now, so a taken port stops the start.
+  hal::linux_udp::UdpLinkConfig uc;
+  uc.bind_address = cfg.mavlink.bind.c_str();
+  uc.port = static_cast<std::uint16_t>(cfg.mavlink.port);
+  uc.topside = cfg.mavlink.topside.c_str();
+  uc.rx_budget = static_cast<std::size_t>(cfg.mavlink.rx_budget);
+  hal::linux_udp::UdpLink udp(uc);
+  if (cfg.mavlink.enabled && udp.open() != hal::Status::kOk) {
+    std::fprintf(stderr, "rov_firmware: mavlink: %s\n", udp.error_text());
+    log.stop();
+    return 1;
+  }
   BusHealthOf health(bus);
   fw::FirmwareApp app(cfg, mru, bus, &bus, &health, &log);
   if (auto err = app.init(clock.now_ns()); !err.empty()) {
@@ -90,6 +105,7 @@ int run(const rov::fw::FirmwareConfig& cfg) {
     log.stop();
     return 1;
   }
+  fw::OperatorLink link(cfg.mavlink, app, udp, fw::firmware_version(), fw::firmware_commit());
   if (auto warn = fw::enter_realtime(cfg.realtime_priority); !warn.empty()) {
     std::fprintf(stderr, "rov_firmware: %s\n", warn.c_str());
   }
@@ -107,7 +123,13 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   notify.send("READY=1");
   std::fprintf(stderr, "rov_firmware: running at %.0f Hz on %s and %s, commands on %s\n", cfg.rate_hz,
                cfg.can_interface.c_str(), cfg.mru_device.c_str(), cfg.command_socket.c_str());
-  char extra[768] = {};
+  if (cfg.mavlink.enabled) {
+    std::fprintf(stderr, "rov_firmware: MAVLink on udp %s:%u (sysid %d, GCS sysid %d), topside %s\n",
+                 cfg.mavlink.bind.c_str(), static_cast<unsigned>(udp.bound_port()), cfg.mavlink.sysid,
+                 cfg.mavlink.gcs_sysid,
+                 cfg.mavlink.topside.empty() ? "= last GCS heartbeat" : cfg.mavlink.topside.c_str());
+  }
+  char extra[1200] = {};
   std::int64_t prev_wake = 0;
   fw::WatchdogFeeder watchdog(notify.watchdog_ns());
   bool overran = false;
@@ -119,7 +141,9 @@ int run(const rov::fw::FirmwareConfig& cfg) {
     mru.service(wake);
     bus.poll(wake);
     commands.service([&](const fw::Command& c, char* reply, std::size_t n) { app.command(c, wake, reply, n); });
+    if (cfg.mavlink.enabled) link.service(wake);
     app.cycle(wake, dt, overran, latency);
+    if (cfg.mavlink.enabled) link.send_due(wake);
     const auto& st = sched.stats();
     if (st.cycles % 50 == 0) {
       std::snprintf(
@@ -144,6 +168,21 @@ int run(const rov::fw::FirmwareConfig& cfg) {
                                           mru.parser_counters().too_long),
           static_cast<unsigned long long>(mru.parser_counters().garbage_bytes),
           static_cast<unsigned long long>(mru.parser_counters().out_of_range));
+      if (cfg.mavlink.enabled) {
+        const std::size_t used = std::strlen(extra);
+        if (used + 2 < sizeof extra) {
+          extra[used] = ' ';
+          const std::size_t at = used + 1 + link.status_text(extra + used + 1, sizeof extra - used - 1);
+          std::snprintf(extra + at, sizeof extra - at,
+                        " udp_rx=%llu udp_rx_kernel_dropped=%llu udp_rx_budget_full=%llu udp_tx_eagain=%llu "
+                        "udp_tx_errors=%llu",
+                        static_cast<unsigned long long>(udp.counters().rx_datagrams),
+                        static_cast<unsigned long long>(udp.counters().rx_kernel_dropped),
+                        static_cast<unsigned long long>(udp.counters().rx_budget_full),
+                        static_cast<unsigned long long>(udp.counters().tx_eagain),
+                        static_cast<unsigned long long>(udp.counters().tx_errors));
+        }
+      }
       app.set_status_extra(extra);
     }
     overran = sched.end_cycle(wake);

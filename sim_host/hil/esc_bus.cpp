@@ -44,14 +44,23 @@ std::int32_t EscNodes::last_raw(std::size_t esc) const {
   return last_.cmd[esc];
 }
 
+double EscNodes::thruster_command(std::size_t esc) const {
+  if (esc >= cfg_.esc_count) return 0.0;
+  double u = raw_to_normalized(last_raw(esc));
+  if (u > 1.0) u = 1.0;
+  if (u < -1.0) u = -1.0;
+  return cfg_.reversed[esc] ? -u : u;
+}
+
 double EscNodes::commanded_thrust(std::size_t esc, std::int64_t now_ns) const {
   if (esc >= cfg_.esc_count || !have_ || now_ns - last_ns_ > cfg_.timeout_ns) return 0.0;
-  return cfg_.curves[esc].thrust(raw_to_normalized(last_raw(esc)));
+  return cfg_.curves[esc].thrust(thruster_command(esc));
 }
 
 std::size_t EscNodes::esc_status_frames(std::size_t esc, double thrust_n, dc::CanFrame* out, std::size_t cap) {
   if (esc >= cfg_.esc_count) return 0;
-  const auto st = esc_telemetry(static_cast<std::uint8_t>(esc), thrust_n, cfg_.curves[esc]);
+  auto st = esc_telemetry(static_cast<std::uint8_t>(esc), thrust_n, cfg_.curves[esc]);
+  if (cfg_.reversed[esc]) st.rpm = -st.rpm;
   dc::TxMeta meta;
   meta.priority = 16;
   meta.source_node_id = static_cast<std::uint8_t>(cfg_.node_base + static_cast<int>(esc));

@@ -7,6 +7,9 @@
 //  - command -> thrust: u = cmd / 8191 (the firmware sends lround(u * 8191), so this is
 //    its inverse up to the int14 quantization), then the ESC's thrust curve
 //    (rov/core/thrust_curve.hpp): F = curve.thrust(u), u clamped to [-1, 1] (saturation);
+//    F is thrust along the thruster's `direction`. A reversed thruster (the vehicle file's
+//    `reversed = true`: wiring or ESC setting) pushes the other way for the same command:
+//    F = curve.thrust(-u), which the firmware cancels when its vehicle file says the same;
 //  - no RawCommand for timeout (or none yet): thrust 0, like a real ESC's command timeout;
 //  - each node publishes esc.Status (node base + index) and NodeStatus frames that the
 //    caller sends.
@@ -33,8 +36,10 @@ inline constexpr std::size_t kMaxEscs = 8;
 struct EscNodesConfig {
   std::size_t esc_count = 8;                                      ///< ESC indices 0..count-1
   std::array<rov::core::ThrustCurve<double>, kMaxEscs> curves{};  ///< by ESC index
-  int node_base = 30;                                             ///< node id of ESC index 0
-  std::int64_t timeout_ns = 500'000'000;                          ///< command timeout
+  /// By ESC index: a positive command pushes against the thruster's `direction`.
+  std::array<bool, kMaxEscs> reversed{};
+  int node_base = 30;                     ///< node id of ESC index 0
+  std::int64_t timeout_ns = 500'000'000;  ///< command timeout
 };
 
 /// Normalized command of a RawCommand entry: cmd / 8191, so -8192 maps slightly below -1
@@ -58,6 +63,9 @@ class EscNodes {
   [[nodiscard]] double commanded_thrust(std::size_t esc, std::int64_t now_ns) const;
   /// The last RawCommand entry for ESC `esc` (0 if none or the transfer was shorter).
   [[nodiscard]] std::int32_t last_raw(std::size_t esc) const;
+  /// The last command of ESC `esc` in the thruster's frame, the u of commanded_thrust() =
+  /// curve.thrust(u): raw_to_normalized(last_raw) clamped to [-1, 1], negated when reversed.
+  [[nodiscard]] double thruster_command(std::size_t esc) const;
   [[nodiscard]] bool have_command() const { return have_; }
   [[nodiscard]] std::int64_t last_command_ns() const { return last_ns_; }
   [[nodiscard]] std::uint8_t last_source_node() const { return last_source_; }
@@ -65,7 +73,8 @@ class EscNodes {
   [[nodiscard]] const rov::dronecan::RxStats& rx_stats() const { return rx_.stats(); }
   [[nodiscard]] const EscNodesConfig& config() const { return cfg_; }
 
-  /// esc.Status frames of ESC `esc` for actual thrust thrust_n; returns the frame count (0 on error).
+  /// esc.Status frames of ESC `esc` for actual thrust thrust_n (along the thruster's direction; the rpm
+  /// sign follows the motor, so it is negated for a reversed one); returns the frame count (0 on error).
   std::size_t esc_status_frames(std::size_t esc, double thrust_n, rov::dronecan::CanFrame* out, std::size_t cap);
   /// NodeStatus frame of ESC `esc`'s node.
   std::size_t node_status_frame(std::size_t esc, std::uint32_t uptime_s, rov::dronecan::CanFrame* out, std::size_t cap);

@@ -1,17 +1,20 @@
 // rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S]
-//             [--command-socket PATH]
-// See hil_sim.hpp. Bad flags or files: one line on stderr, exit 2, nothing opened.
+//             [--command-socket PATH] [--mavlink HOST:PORT]
+// See hil_sim.hpp (and pilot.hpp for --mavlink). Bad flags or files: one line on stderr,
+// exit 2, nothing opened. --help: usage on stdout, exit 0.
 #include "hil_main.hpp"
 
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
 #include "faults.hpp"
 #include "hil_sim.hpp"
+#include "pilot.hpp"
 #include "scenario.hpp"
 
 namespace rov::sim::hil {
@@ -23,16 +26,38 @@ int usage(const std::string& msg) {
   return 2;
 }
 
+constexpr const char* kHilUsage =
+    "usage: rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S]\n"
+    "                   [--command-socket PATH] [--mavlink HOST:PORT]\n"
+    "  The simulated vehicle for a real rov_firmware: its ESC nodes on the SocketCAN interface IFACE,\n"
+    "  its Seatex MRU on a pseudo-terminal linked at PATH.\n"
+    "  --scenario FILE          vehicle, initial pose, set-points, [hil], [[fault]] and [[pilot]] tables\n"
+    "                           (default: the default vehicle at rest until stopped)\n"
+    "  --out DIR                NAME.csv, NAME_mru.csv, NAME_cmd.csv (+ NAME_pilot.csv, NAME_pilot_rx.csv)\n"
+    "  --duration S             run S seconds of scenario time instead of the scenario's duration\n"
+    "  --command-socket PATH    play the operator: arm the firmware at [hil] arm_at_s (scenario time 0)\n"
+    "                           and send the set-points' headings\n"
+    "  --mavlink HOST:PORT      play the pilot: a MAVLink 2 ground station (sysid 255, compid 190) sending\n"
+    "                           the [[pilot]] sticks at 25 Hz, heartbeats at 1 Hz and the mode/arm commands\n"
+    "                           over UDP to the firmware (e.g. 127.0.0.1:14550)\n"
+    "  --help                   this text\n";
+
 }  // namespace
 
 int hil_main(int argc, char** argv, const char* default_vehicle) {
   HilOptions o;
   std::string scenario;
   for (int i = 2; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kHilUsage, stdout);
+      return 0;
+    }
+  }
+  for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--can" || a == "--mru" || a == "--scenario" || a == "--out" || a == "--command-socket" ||
-        a == "--duration") {
+        a == "--duration" || a == "--mavlink") {
       if (!has_value || argv[i + 1][0] == '\0') return usage(a + " needs a value");
       const std::string v = argv[++i];
       if (a == "--can") o.can_interface = v;
@@ -40,6 +65,12 @@ int hil_main(int argc, char** argv, const char* default_vehicle) {
       if (a == "--scenario") scenario = v;
       if (a == "--out") o.out_dir = v;
       if (a == "--command-socket") o.command_socket = v;
+      if (a == "--mavlink") {
+        if (const std::string e = parse_udp_endpoint(v, o.mavlink_addr); !e.empty()) {
+          return usage("--mavlink " + v + ": " + e);
+        }
+        o.mavlink = v;
+      }
       if (a == "--duration") {
         errno = 0;
         char* end = nullptr;
@@ -50,7 +81,7 @@ int hil_main(int argc, char** argv, const char* default_vehicle) {
         o.duration_s = d;
       }
     } else {
-      return usage("unknown option '" + a + "'");
+      return usage("unknown option '" + a + "' (rov_sim hil --help for usage)");
     }
   }
   if (o.can_interface.empty()) return usage("--can IFACE is required");
@@ -74,6 +105,11 @@ int hil_main(int argc, char** argv, const char* default_vehicle) {
     if (t.esc_index + 1 > static_cast<int>(esc_count)) esc_count = static_cast<std::size_t>(t.esc_index + 1);
   }
   if (!scenario.empty() && !load_hil_spec(scenario, esc_count, hil, err)) return usage(err);
+  PilotSpec pilot;
+  if (!scenario.empty() && !load_pilot_spec(scenario, pilot, err)) return usage(err);
+  if (!pilot.rows.empty() && o.mavlink.empty()) {
+    std::fprintf(stderr, "rov_sim hil: warning: the scenario's [[pilot]] tables are flown only with --mavlink\n");
+  }
   if (!o.command_socket.empty()) {
     for (const auto& sp : spec.setpoints) {
       if (std::fabs(sp.pose[3]) > 1e-9 || std::fabs(sp.pose[4]) > 1e-9) {
@@ -93,7 +129,7 @@ int hil_main(int argc, char** argv, const char* default_vehicle) {
       return 1;
     }
   }
-  return run_hil(o, spec, hil);
+  return run_hil(o, spec, hil, pilot);
 }
 
 }  // namespace rov::sim::hil

@@ -178,7 +178,7 @@ struct CmdRow {
 
 }  // namespace
 
-int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil) {
+int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil, const PilotSpec& pilot_spec) {
   const auto& veh = spec.vehicle;
   const std::size_t p = veh.thrusters.size();
   if (p == 0 || p > kMaxEscs) {
@@ -209,6 +209,7 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil)
     pts.push_back(pt);
     esc_of[j] = t.esc_index;
     ec.curves[static_cast<std::size_t>(t.esc_index)] = pt.curve;
+    ec.reversed[static_cast<std::size_t>(t.esc_index)] = t.reversed;
     esc_count = std::max(esc_count, static_cast<std::size_t>(t.esc_index) + 1);
   }
   ec.esc_count = esc_count;
@@ -249,6 +250,21 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil)
   std::thread op_thread;
   if (!opt.command_socket.empty()) op_thread = std::thread([&op] { op.run(); });
   auto t0_ns = [&]() -> std::int64_t { return opt.command_socket.empty() ? start : op.t0_ns(); };
+  // The pilot (--mavlink): a MAVLink ground station in its own thread, on the same clock.
+  Pilot pilot(pilot_spec, opt.mavlink_addr, opt.mavlink);
+  std::thread pilot_thread;
+  if (!opt.mavlink.empty()) {
+    if (auto e = pilot.open(duration + hil.arm_at_s + 70.0); !e.empty()) {
+      std::fprintf(stderr, "rov_sim hil: pilot: %s\n", e.c_str());
+      op.stop();
+      if (op_thread.joinable()) op_thread.join();
+      return 1;
+    }
+    std::printf("rov_sim hil: pilot: MAVLink 2 ground station (sysid 255, compid 190) to %s, %zu [[pilot]] rows\n",
+                opt.mavlink.c_str(), pilot_spec.rows.size());
+    std::fflush(stdout);
+    pilot_thread = std::thread([&pilot, &t0_ns, start] { pilot.run(start, t0_ns); });
+  }
 
   // Logs, preallocated.
   const std::size_t ncols = 1 + 6 + 6 + 6 + 6 + 6 + 2 * p + 22 + 6 + 1;
@@ -299,7 +315,7 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil)
     for (std::size_t j = 0; j < p; ++j) {
       const auto e = static_cast<std::size_t>(esc_of[j]);
       double f = nodes.commanded_thrust(e, t);
-      double uj = f == 0.0 ? 0.0 : std::clamp(raw_to_normalized(nodes.last_raw(e)), -1.0, 1.0);
+      double uj = f == 0.0 ? 0.0 : nodes.thruster_command(e);
       if (st >= 0.0) {
         if (fault_on(FaultKind::kEscSilent, st, esc_of[j]) != nullptr) {
           f = 0.0;
@@ -465,6 +481,11 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil)
   }
   op.stop();
   if (op_thread.joinable()) op_thread.join();
+  pilot.stop();
+  if (pilot_thread.joinable()) {
+    pilot_thread.join();
+    std::printf("%s\n", pilot.summary().c_str());
+  }
 
   // Latency: MRU telegram written -> first RawCommand received after it (same clock).
   std::vector<double> lat_ms;
@@ -544,6 +565,7 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil)
         err = f.error();
       }
     }
+    if (err.empty() && !opt.mavlink.empty()) err = pilot.write_logs(base);
     if (!err.empty()) {
       std::fprintf(stderr, "rov_sim hil: %s\n", err.c_str());
       rc = 1;

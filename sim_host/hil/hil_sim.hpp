@@ -14,12 +14,13 @@
 // reference model x_d, theta^, f_a and desat, are nan), NAME_mru.csv (one row per MRU tick:
 // mono_ns, real_ns stamped after write() returned, state 0 written / 1 silent / 2 garbage /
 // 3 frozen) and NAME_cmd.csv (one row per RawCommand: its receive time mono_ns, real_ns,
-// all_zero, count).
+// all_zero, count); with --mavlink also NAME_pilot.csv and NAME_pilot_rx.csv (pilot.hpp).
 #pragma once
 
 #include <string>
 
 #include "faults.hpp"
+#include "pilot.hpp"
 #include "scenario.hpp"
 
 namespace rov::sim::hil {
@@ -30,10 +31,12 @@ struct HilOptions {
   std::string out_dir;         ///< empty: no files
   double duration_s = -1.0;    ///< < 0: the scenario's duration
   std::string command_socket;  ///< empty: the simulator does not play the operator
+  std::string mavlink;         ///< HOST:PORT of the firmware's MAVLink port; empty: no pilot (pilot.hpp)
+  sockaddr_in mavlink_addr{};
 };
 
 /// Runs until the duration is over or SIGINT/SIGTERM. Exit code: 0 done, 1 run-time failure
 /// (one line on stderr).
-int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil);
+int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil, const PilotSpec& pilot = {});
 
 }  // namespace rov::sim::hil

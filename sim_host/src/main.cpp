@@ -3,7 +3,9 @@
 //   rov_sim nyquist --out DIR [--no-plot]
 //   rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]
 //   rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S] [--command-socket PATH]
-// Usage errors print one line to stderr and exit 2 before any file is created.
+//               [--mavlink HOST:PORT]
+// Usage errors print one line to stderr and exit 2 before any file is created. --help (-h),
+// alone or after a subcommand: its usage on stdout, exit 0.
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -33,7 +35,26 @@ constexpr const char* kUsage =
     "usage: rov_sim paper --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]\n"
     "       rov_sim nyquist --out DIR [--no-plot]\n"
     "       rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]\n"
-    "       rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S] [--command-socket PATH]\n";
+    "       rov_sim hil --can IFACE --mru PATH [--scenario FILE] [--out DIR] [--duration S] [--command-socket PATH]\n"
+    "                   [--mavlink HOST:PORT]\n"
+    "       rov_sim SUBCOMMAND --help\n";
+
+/// The usage line(s) of one subcommand (nullptr for an unknown one).
+const char* subcommand_usage(const char* cmd) {
+  if (std::strcmp(cmd, "paper") == 0) {
+    return "usage: rov_sim paper --out DIR [--case N] [--no-plot] [--amplitude RAD] [--period S] [--duration S]\n"
+           "  The paper's yaw cases I-VI (case N only with --case): caseN.csv (+ caseN.png) in DIR.\n";
+  }
+  if (std::strcmp(cmd, "nyquist") == 0) {
+    return "usage: rov_sim nyquist --out DIR [--no-plot]\n"
+           "  Nyquist curves of the reference-model filter: nyquist.csv (+ nyquist.png) in DIR.\n";
+  }
+  if (std::strcmp(cmd, "scenario") == 0) {
+    return "usage: rov_sim scenario FILE --out DIR [--no-plot] [--rmd on|off] [--rma on|off]\n"
+           "  A 6-DOF scenario file flown in pure simulation: NAME.csv (+ NAME.png) in DIR.\n";
+  }
+  return nullptr;
+}
 
 struct Options {
   std::string command;
@@ -247,7 +268,17 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc >= 2 && std::strcmp(argv[1], "hil") == 0)
-    return rov::sim::hil::hil_main(argc, argv, ROV_SIM_DEFAULT_VEHICLE);
+    return rov::sim::hil::hil_main(argc, argv, ROV_SIM_DEFAULT_VEHICLE);  // parses its own --help
+  if (argc >= 2) {
+    if (const char* u = subcommand_usage(argv[1])) {
+      for (int i = 2; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+          std::fputs(u, stdout);
+          return 0;
+        }
+      }
+    }
+  }
   Options o;
   if (auto err = parse(argc, argv, o)) {
     std::fprintf(stderr, "rov_sim: %s (rov_sim --help for usage)\n", err->message.c_str());

@@ -40,8 +40,9 @@ bool load_scenario(const std::string& path, ScenarioSpec& out, std::string& erro
     return false;
   }
   const toml::table& root = *r.root();
-  // [hil] and [[fault]] belong to `rov_sim hil` (sim_host/hil/faults.hpp reads and checks them).
-  r.only_keys(root, "", {"scenario", "plant", "controller", "setpoint", "hil", "fault"});
+  // [hil], [[fault]] and [[pilot]] belong to `rov_sim hil` (sim_host/hil/faults.hpp and pilot.hpp read
+  // and check them).
+  r.only_keys(root, "", {"scenario", "plant", "controller", "setpoint", "hil", "fault", "pilot"});
   ScenarioSpec s;
   s.file = path;
   std::string vehicle_ref;

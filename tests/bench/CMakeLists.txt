@@ -6,3 +6,9 @@ target_compile_definitions(bench_controller PRIVATE ROV_SCENARIO_DIR="${PROJECT_
 
 add_executable(bench_loop bench_loop.cpp)
 target_link_libraries(bench_loop PRIVATE benchmark::benchmark rov_firmware_lib rov_warnings)
+
+if(TARGET rov_mavlink)
+  add_executable(bench_link bench_link.cpp)
+  target_include_directories(bench_link PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/mavlink)
+  target_link_libraries(bench_link PRIVATE benchmark::benchmark rov_firmware_lib rov_warnings)
+endif()

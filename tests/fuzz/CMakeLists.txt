@@ -45,3 +45,36 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND TARGET rov_mru)
   target_link_options(fuzz_mru PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_mru PRIVATE rov_warnings)
 endif()
+
+# ---- fuzz_commands: the firmware's command-socket parser (firmware/src/commands.cpp). Self-contained block. ----
+# Built with Clang only. The parser and the flight-mode names are compiled into the fuzzer so they carry the
+# coverage instrumentation (rov_firmware_lib stays uninstrumented). Run e.g.
+#   ./fuzz_commands -max_total_time=30
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND TARGET rov_firmware_lib)
+  set(_fw_src ${PROJECT_SOURCE_DIR}/firmware/src)
+  add_executable(fuzz_commands ${CMAKE_CURRENT_LIST_DIR}/fuzz_commands.cpp ${_fw_src}/commands.cpp
+                               ${_fw_src}/flight_mode.cpp)
+  target_include_directories(fuzz_commands PRIVATE ${_fw_src} ${PROJECT_SOURCE_DIR}/hal/include)
+  target_compile_options(fuzz_commands PRIVATE -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
+                                               -fno-sanitize-recover=undefined)
+  target_link_options(fuzz_commands PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_commands PRIVATE rov_warnings)
+endif()
+
+# ---- fuzz_mavlink: the operator link's receive path (hal/mavlink receiver -> operator_link ->
+# a fake OperatorPort). Self-contained block. Built with Clang only. The protocol sources and the
+# link glue are compiled into the fuzzer so they carry the coverage instrumentation. Run e.g.
+#   ./fuzz_mavlink -max_total_time=30
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND TARGET rov_mavlink AND TARGET rov_firmware_lib)
+  get_target_property(_mavlink_dir rov_mavlink SOURCE_DIR)
+  file(GLOB _mavlink_srcs ${_mavlink_dir}/src/*.cpp)
+  add_executable(fuzz_mavlink ${CMAKE_CURRENT_LIST_DIR}/fuzz_mavlink.cpp ${_mavlink_srcs}
+    ${PROJECT_SOURCE_DIR}/firmware/src/operator_link.cpp ${PROJECT_SOURCE_DIR}/firmware/src/params.cpp)
+  add_dependencies(fuzz_mavlink rov_mavlink_generate)
+  target_include_directories(fuzz_mavlink PRIVATE ${_mavlink_dir}/include ${PROJECT_SOURCE_DIR}/firmware/src
+    ${PROJECT_SOURCE_DIR}/tests/unit/mavlink ${PROJECT_SOURCE_DIR}/hal/include)
+  target_compile_options(fuzz_mavlink PRIVATE -g -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
+                                              -fno-sanitize-recover=undefined)
+  target_link_options(fuzz_mavlink PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_mavlink PRIVATE rov_mavlink_c rov_config rov_core rov_warnings)
+endif()

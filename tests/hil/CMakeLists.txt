@@ -25,7 +25,12 @@ if(TARGET rov_firmware)
   add_test(NAME hil_case_vi
            COMMAND ${_hil_py} case_vi --scenario ${PROJECT_SOURCE_DIR}/sim_host/scenarios/hil_case_vi.toml ${_hil_args})
   add_test(NAME hil_faults COMMAND ${_hil_py} faults --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_faults.toml ${_hil_args})
-  set_tests_properties(hil_attitude hil_drills hil_case_vi hil_faults PROPERTIES
+  # A pilot flight: rov_sim hil --mavlink plays QGroundControl (tests/hil/hil_pilot.py).
+  add_test(NAME hil_pilot
+           COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_pilot.py --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_pilot.toml
+                   --rov-sim $<TARGET_FILE:rov_sim> --firmware $<TARGET_FILE:rov_firmware>
+                   --can-scenarios ${PROJECT_SOURCE_DIR}/tests/vcan/can --workdir ${CMAKE_CURRENT_BINARY_DIR}/run)
+  set_tests_properties(hil_attitude hil_drills hil_case_vi hil_faults hil_pilot PROPERTIES
     LABELS hil_inner SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
   add_test(NAME hil_latency
            COMMAND ${_hil_py} latency --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_latency.toml ${_hil_args})
@@ -40,3 +45,17 @@ if(TARGET rov_firmware)
     TIMEOUT 900
     ENVIRONMENT "VCAN_VM_TIMEOUT=840;VCAN_RW_DIRS=${PROJECT_SOURCE_DIR}:${CMAKE_BINARY_DIR}")
 endif()
+
+# The HIL pilot (sim_host/hil/pilot.hpp): loader, schedule (label unit), and its MAVLink
+# packets decoded by pymavlink, an independent implementation (skips without pymavlink).
+rov_add_gtest(test_hil_pilot LABEL unit SOURCES test_hil_pilot.cpp LIBS rov_hil_lib)
+target_compile_definitions(test_hil_pilot PRIVATE ROV_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(hil_pilot_dump hil_pilot_dump.cpp)
+target_link_libraries(hil_pilot_dump PRIVATE rov_hil_lib rov_warnings)
+add_dependencies(rov_tests_unit hil_pilot_dump)
+foreach(_pf hil_pilot pilot_packets)
+  add_test(NAME hil_pilot_pymavlink_${_pf}
+           COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pilot_pymavlink.py ${CMAKE_CURRENT_SOURCE_DIR}/${_pf}.toml
+                   ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:hil_pilot_dump>)
+  set_tests_properties(hil_pilot_pymavlink_${_pf} PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 60)
+endforeach()

@@ -90,7 +90,9 @@ def read_csv(path):
 class Run:
     """rov_sim hil + rov_firmware (+ candump), in a tmpfs run dir for the sockets and the pty link."""
 
-    def __init__(self, a, out, operator=True, extra_s=0.0, dump=True):
+    def __init__(self, a, out, operator=True, extra_s=0.0, dump=True, sim_args=(), fw_cfg=""):
+        """sim_args: more `rov_sim hil` flags (e.g. --mavlink); fw_cfg: TOML appended to the firmware's
+        configuration (e.g. [mavlink], [pilot]); tests/hil/hil_pilot.py uses both."""
         self.a, self.out = a, out
         os.makedirs(out, exist_ok=True)
         self.rundir = tempfile.mkdtemp(prefix="rov_hil_")
@@ -117,7 +119,7 @@ device = "{self.mru}"
 baud = 115200
 protocol = "psxn"
 rate_frame = "body"
-""" + controller_text(a.scenario))
+""" + controller_text(a.scenario) + fw_cfg)
         self.lines, self.fw_err = [], []
         self.armed_at = None
         self.armed_wall = None
@@ -130,6 +132,7 @@ rate_frame = "body"
             cmd += ["--command-socket", self.sock]
         if extra_s:
             cmd += ["--duration", str(self.duration() + extra_s)]
+        cmd += list(sim_args)
         print("$ " + " ".join(cmd), flush=True)
         # As root (the VM), the simulator and the firmware run at nice -10 over candump and this
         # script, so a burst of observer work does not starve the loops under test.

@@ -130,6 +130,43 @@ TEST(HilEsc, SaturatesAndTimesOut) {
   EXPECT_EQ(nodes.commanded_thrust(0, 500'000'001), 0.0);  // ESC command timeout
 }
 
+TEST(HilEsc, ReversedThrusterPushesTheOtherWayAndTheFirmwareSignCancelsIt) {
+  EscNodesConfig c = two_curves();
+  c.reversed[1] = true;
+  c.reversed[2] = true;
+  EscNodes nodes(c);
+  // ESC 0 normal, ESC 1 and 2 reversed: the same positive command pushes ESC 1 against its
+  // direction (reverse branch of the curve).
+  std::int32_t cmd[3] = {8191, 8191, 0};
+  const rov::core::ThrustCurve<double> curve{};
+  // ESC 2: the firmware's bus with the same flag sends -command(12.85 N) (DroneCanThrusterBus::write).
+  cmd[2] = -static_cast<std::int32_t>(std::lround(curve.command(12.85) * 8191.0));
+  rov::dronecan::CanFrame f[8];
+  ASSERT_EQ(raw_frames(cmd, 3, 0, f), 1U);
+  ASSERT_TRUE(nodes.on_frame(f[0], 0));
+  EXPECT_DOUBLE_EQ(nodes.commanded_thrust(0, 1), 51.4);
+  EXPECT_DOUBLE_EQ(nodes.commanded_thrust(1, 1), -39.9);
+  EXPECT_DOUBLE_EQ(nodes.thruster_command(1), -1.0);
+  EXPECT_NEAR(nodes.commanded_thrust(2, 1), 12.85, 2.0 * 51.4 / 0.93 / 8191.0);  // cancelled
+  EXPECT_GT(nodes.thruster_command(2), 0.0);
+  // rpm follows the motor: a reversed one spinning for thrust along its direction reports the
+  // opposite sign of a normal one.
+  auto rpm_of = [&nodes](std::size_t esc, double thrust_n) {
+    rov::dronecan::CanFrame sf[4];
+    const std::size_t n = nodes.esc_status_frames(esc, thrust_n, sf, 4);
+    rov::dronecan::Receiver rx;
+    rov::dronecan::RxTransfer t;
+    rov::dronecan::RxStatus st = rov::dronecan::RxStatus::kDropped;
+    for (std::size_t k = 0; k < n; ++k) st = rx.accept(sf[k], 5, t);
+    EXPECT_EQ(st, rov::dronecan::RxStatus::kComplete);
+    rov::dronecan::EscStatus es;
+    EXPECT_EQ(rov::dronecan::decode_esc_status(t.payload, t.payload_len, es), rov::dronecan::DecodeError::kOk);
+    return es.rpm;
+  };
+  EXPECT_EQ(rpm_of(0, 51.4), 3800);
+  EXPECT_EQ(rpm_of(2, 51.4), -3800);
+}
+
 TEST(HilEsc, CorruptTransferIsIgnored) {
   EscNodes nodes(two_curves());
   std::int32_t cmd[8] = {1000, 2000, 3000, 4000, 5000, 6000, 7000, 8000};

@@ -273,8 +273,10 @@ test_deb() {
     same_words "$(unit_value "$u" AmbientCapabilities)" "CAP_SYS_NICE CAP_IPC_LOCK"
   check "unit: CapabilityBoundingSet is exactly CAP_SYS_NICE CAP_IPC_LOCK" \
     same_words "$(unit_value "$u" CapabilityBoundingSet)" "CAP_SYS_NICE CAP_IPC_LOCK"
-  check "unit: RestrictAddressFamilies is exactly AF_UNIX AF_CAN" \
-    same_words "$(unit_value "$u" RestrictAddressFamilies)" "AF_UNIX AF_CAN"
+  check "unit: RestrictAddressFamilies is exactly AF_UNIX AF_CAN AF_INET AF_INET6" \
+    same_words "$(unit_value "$u" RestrictAddressFamilies)" "AF_UNIX AF_CAN AF_INET AF_INET6"
+  check "unit: IPAddressDeny=any, IPAddressAllow= localhost and the tether subnet only" \
+    test "$(unit_value "$u" IPAddressDeny) / $(unit_value "$u" IPAddressAllow)" = "any / localhost 192.168.2.0/24"
   check "unit: NoNewPrivileges ProtectHome PrivateTmp yes, ProtectSystem strict, RestrictRealtime not yes" \
     test "$(unit_value "$u" NoNewPrivileges) $(unit_value "$u" ProtectHome) $(unit_value "$u" PrivateTmp) $(unit_value "$u" ProtectSystem) $(unit_value "$u" RestrictRealtime)" = "yes yes yes strict no"
   check "unit: command socket $sock is in RuntimeDirectory=$(unit_value "$u" RuntimeDirectory)" \

@@ -14,11 +14,12 @@ target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests/sup
 rov_add_gtest(test_hal_cycle LABEL unit SOURCES hal/test_control_cycle.cpp LIBS rov_hal)
 rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
 
-rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp LIBS rov_sim_lib rov_config)
+rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp config/test_ardusub_signs.cpp
+  LIBS rov_sim_lib rov_config)
 target_compile_definitions(test_config PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rov_add_gtest(test_firmware LABEL unit SOURCES firmware/test_firmware.cpp firmware/test_sd_notify.cpp
-  LIBS rov_firmware_lib)
+  firmware/test_motor_test.cpp LIBS rov_firmware_lib)
 target_compile_definitions(test_firmware PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # --version's commit is refreshed at build time, and only when it changed
@@ -44,8 +45,12 @@ add_test(NAME core_check_passes_core
 set_tests_properties(core_check_passes_core PROPERTIES LABELS unit)
 
 # Protocol libraries and their tests (present once their work has landed).
-foreach(dir mru dronecan linux_serial linux_can)
+foreach(dir mru dronecan linux_serial linux_can mavlink)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Pilot modes, buttons, link failsafes (pure policy) and the operator face of the app.
+rov_add_gtest(test_pilot LABEL unit SOURCES firmware/test_pilot.cpp LIBS rov_firmware_lib)
+target_compile_definitions(test_pilot PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -72,7 +72,7 @@ bool load_vehicle(const std::string& path, VehicleDescription& out, std::string&
     const std::string pre = "thruster[" + std::to_string(i) + "]";
     r.only_keys(t, pre,
                 {"name", "position_m", "direction", "max_forward_n", "max_reverse_n", "deadband_us", "time_constant_s",
-                 "esc_index", "allocation_weight"});
+                 "esc_index", "allocation_weight", "reversed"});
     ThrusterSpec s;
     s.name = r.string(t, pre, "name", "T" + std::to_string(i + 1));
     const auto pos = r.numbers(t, pre, "position_m", 3, std::nullopt, -10, 10);
@@ -84,6 +84,7 @@ bool load_vehicle(const std::string& path, VehicleDescription& out, std::string&
     s.time_constant_s = r.number(t, pre, "time_constant_s", have_defaults ? d_tc : 0.0, 0.0, 10.0);
     s.esc_index = static_cast<int>(r.integer(t, pre, "esc_index", static_cast<std::int64_t>(i), 0, 19));
     s.allocation_weight = r.number(t, pre, "allocation_weight", 1.0, 1e-3, 1e3);
+    s.reversed = r.boolean(t, pre, "reversed", false);
     const double norm = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
     if (r.ok() && std::fabs(norm - 1.0) > 0.01) {
       r.fail(t.get("direction"), pre + ".direction", "must be a unit vector (length " + std::to_string(norm) + ")");

@@ -142,7 +142,8 @@ Status DroneCanThrusterBus::write(const ThrusterSetpoints& sp) {
       cmd[ch.esc_index] = 0;
       continue;
     }
-    cmd[ch.esc_index] = to_int14(ch.curve.command(f));
+    const double u = ch.curve.command(f);
+    cmd[ch.esc_index] = to_int14(ch.reversed ? -u : u);
   }
   return send_raw_command(cmd);
 }

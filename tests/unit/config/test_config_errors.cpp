@@ -101,7 +101,38 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"duplicate esc", "esc_index = 7", "esc_index = 6  # duplicate", "thruster[7].esc_index",
                               "already used"},
                       BadCase{"syntax", "mass_kg = 13.5", "mass_kg = = 13.5", "syntax error", ""},
-                      BadCase{"nan", "mass_kg = 13.5", "mass_kg = nan", "vehicle.mass_kg", "out of range"}));
+                      BadCase{"nan", "mass_kg = 13.5", "mass_kg = nan", "vehicle.mass_kg", "out of range"},
+                      BadCase{"reversed not a bool", "esc_index = 7", "reversed = 1\nesc_index = 7",
+                              "thruster[7].reversed", "must be true or false"},
+                      BadCase{"reversed as a string", "esc_index = 2", "reversed = \"yes\"\nesc_index = 2",
+                              "thruster[2].reversed", "must be true or false"},
+                      BadCase{"reversed misspelt", "esc_index = 4", "reverse = true\nesc_index = 4",
+                              "thruster[4].reverse", "unknown key"},
+                      BadCase{"reversed is per thruster only", "max_forward_n = 51.4", "reversed = true",
+                              "thruster_defaults.reversed", "unknown key"}));
+
+TEST(VehicleFile, ReversedDefaultsToFalseAndIsReadPerThruster) {
+  rov::config::VehicleDescription v;
+  std::string err;
+  ASSERT_TRUE(rov::config::load_vehicle(kVehicle, v, err)) << err;
+  for (const auto& t : v.thrusters) {
+    EXPECT_FALSE(t.reversed) << t.name;
+    EXPECT_EQ(t.command_sign(), 1.0) << t.name;
+  }
+  TempDir d;
+  std::string text = read(kVehicle);
+  text = replace(text, "esc_index = 2", "reversed = true\nesc_index = 2");
+  text = replace(text, "esc_index = 6", "reversed = false\nesc_index = 6");
+  const std::string p = d.write("v.toml", text);
+  rov::config::VehicleDescription w;
+  ASSERT_TRUE(rov::config::load_vehicle(p, w, err)) << err;
+  for (std::size_t j = 0; j < w.thrusters.size(); ++j) {
+    EXPECT_EQ(w.thrusters[j].reversed, j == 2) << j;
+    EXPECT_EQ(w.thrusters[j].command_sign(), j == 2 ? -1.0 : 1.0) << j;
+    // Geometry is untouched by the key.
+    EXPECT_EQ(w.thrusters[j].direction, v.thrusters[j].direction) << j;
+  }
+}
 
 TEST(VehicleFile, MissingFileIsOneLine) {
   rov::config::VehicleDescription v;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "app.hpp"
+#include "app_fakes.hpp"
 #include "commands.hpp"
 #include "firmware_config.hpp"
 #include "rt_loop.hpp"
@@ -24,8 +25,11 @@
 namespace {
 
 using rov::fw::ArmState;
-constexpr std::int64_t kPeriod = 20'000'000;  // 50 Hz
-const std::string kConfig = std::string(ROV_SOURCE_DIR) + "/firmware/rov_firmware.toml";
+using rov::fw::testing::FakeBus;
+using rov::fw::testing::FakeMru;
+using rov::fw::testing::kConfig;
+using rov::fw::testing::kPeriod;
+using rov::fw::testing::Rig;
 
 class FakeClock final : public rov::fw::LoopClock {
  public:
@@ -104,75 +108,113 @@ TEST(Commands, Parse) {
   }
 }
 
+TEST(Commands, ParseMode) {
+  using rov::fw::CommandKind;
+  using rov::fw::FlightMode;
+  auto p = [](const char* s) { return rov::fw::parse_command(s, std::strlen(s)); };
+  const struct {
+    const char* line;
+    FlightMode mode;
+  } good[] = {{"mode MANUAL", FlightMode::kManual},    {"mode stabilize", FlightMode::kStabilize},
+              {"mode Alt_Hold", FlightMode::kAltHold}, {"  mode\tposhold \r", FlightMode::kPosHold},
+              {"mode ACRO", FlightMode::kAcro},        {"mode AUTO", FlightMode::kAuto},
+              {"mode GUIDED", FlightMode::kGuided},    {"mode CIRCLE", FlightMode::kCircle},
+              {"mode SURFACE", FlightMode::kSurface},  {"mode MOTOR_DETECT", FlightMode::kMotorDetect},
+              {"mode surftrak", FlightMode::kSurftrak}};
+  for (const auto& g : good) {
+    const auto c = p(g.line);
+    EXPECT_EQ(c.kind, CommandKind::kMode) << g.line;
+    EXPECT_EQ(c.mode, g.mode) << g.line;
+  }
+  for (const char* bad : {"mode", "mode ", "mode MANUALX", "mode MANUA", "mode MANUAL now", "mode 19", "mode ALT-HOLD",
+                          "mode AVERYLONGMODENAMEINDEED", "MODE MANUAL"}) {
+    const auto c = p(bad);
+    EXPECT_EQ(c.kind, CommandKind::kInvalid) << bad;
+    EXPECT_GT(std::strlen(c.error), 0U) << bad;
+    EXPECT_EQ(std::strchr(c.error, '\n'), nullptr) << bad;
+  }
+  EXPECT_STREQ(p("mode").error, "mode needs one name, e.g. mode MANUAL");
+  EXPECT_STREQ(p("mode FLY").error, "mode: unknown flight mode");
+}
+
+TEST(Commands, FlightModeNamesRoundTrip) {
+  using rov::fw::FlightMode;
+  for (FlightMode m : {FlightMode::kStabilize, FlightMode::kAcro, FlightMode::kAltHold, FlightMode::kAuto,
+                       FlightMode::kGuided, FlightMode::kCircle, FlightMode::kSurface, FlightMode::kPosHold,
+                       FlightMode::kManual, FlightMode::kMotorDetect, FlightMode::kSurftrak}) {
+    FlightMode back = FlightMode::kAcro;
+    ASSERT_TRUE(rov::fw::parse_flight_mode(rov::fw::to_string(m), back)) << rov::fw::to_string(m);
+    EXPECT_EQ(back, m);
+  }
+  EXPECT_STREQ(rov::fw::to_string(FlightMode::kAltHold), "ALT_HOLD");
+  EXPECT_STREQ(rov::fw::to_string(static_cast<FlightMode>(5)), "UNKNOWN");  // 5 is not an ArduSub mode here
+  FlightMode m = FlightMode::kManual;
+  EXPECT_FALSE(rov::fw::parse_flight_mode("UNKNOWN", m));
+  EXPECT_FALSE(rov::fw::parse_flight_mode("", m));
+  EXPECT_FALSE(rov::fw::parse_flight_mode(nullptr, m));
+  EXPECT_EQ(m, FlightMode::kManual);
+}
+
+TEST(Commands, ParseMotorTest) {
+  using rov::fw::CommandKind;
+  auto p = [](const char* s) { return rov::fw::parse_command(s, std::strlen(s)); };
+  auto c = p("motor-test 1 15 2");
+  EXPECT_EQ(c.kind, CommandKind::kMotorTest);
+  EXPECT_EQ(c.motor, 1);
+  EXPECT_DOUBLE_EQ(c.throttle_pct, 15.0);
+  EXPECT_DOUBLE_EQ(c.seconds, 2.0);
+  c = p(" motor-test\t8  -12.5 0.25 \r");
+  EXPECT_EQ(c.kind, CommandKind::kMotorTest);
+  EXPECT_EQ(c.motor, 8);
+  EXPECT_DOUBLE_EQ(c.throttle_pct, -12.5);
+  EXPECT_DOUBLE_EQ(c.seconds, 0.25);
+  c = p("motor-test 03 +100 3600");
+  EXPECT_EQ(c.kind, CommandKind::kMotorTest);
+  EXPECT_EQ(c.motor, 3);
+  EXPECT_DOUBLE_EQ(c.throttle_pct, 100.0);
+  EXPECT_DOUBLE_EQ(c.seconds, 3600.0);
+  EXPECT_EQ(p("motor-test stop").kind, CommandKind::kMotorTestStop);
+  EXPECT_EQ(p("motor-test 1 -100 1").kind, CommandKind::kMotorTest);
+
+  const struct {
+    const char* line;
+    const char* error;
+  } bad[] = {
+      {"motor-test", "motor-test needs MOTOR THROTTLE_PCT SECONDS"},
+      {"motor-test 1 15", "motor-test needs MOTOR THROTTLE_PCT SECONDS"},
+      {"motor-test 1 15 2 4", "motor-test needs MOTOR THROTTLE_PCT SECONDS"},
+      {"motor-test stop now", "motor-test needs MOTOR THROTTLE_PCT SECONDS"},
+      {"motor-test 0 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test 100 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test -1 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test +1 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test 1.5 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test one 15 2", "motor-test: MOTOR must be a whole number 1..99"},
+      {"motor-test 1 100.5 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 -101 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 15% 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 nan 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 1e1 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 -- 2", "motor-test: THROTTLE_PCT must be -100..100"},
+      {"motor-test 1 15 0", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 0.0", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 -2", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 3600.5", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 2s", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 inf", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motor-test 1 15 1234567890123456789012345", "motor-test: SECONDS must be > 0 and <= 3600"},
+      {"motortest 1 15 2", "unknown command"},
+      {"motor-test1 15 2", "unknown command"},
+  };
+  for (const auto& b : bad) {
+    const auto k = p(b.line);
+    EXPECT_EQ(k.kind, CommandKind::kInvalid) << b.line;
+    EXPECT_STREQ(k.error, b.error) << b.line;
+    EXPECT_LE(std::strlen(k.error), 50U) << b.line;
+  }
+}
+
 // --- The application on fakes -------------------------------------------------------------
-
-class FakeMru final : public rov::hal::MotionSensor {
- public:
-  bool silent = false;
-  bool nan_heading = false;
-  double heading_rad = 0.3;
-  std::int64_t t = 0;
-  rov::hal::Status read(rov::hal::MotionSample& out) override {
-    if (silent) return rov::hal::Status::kNoData;
-    out = rov::hal::MotionSample{};
-    out.stamp_ns = t;
-    out.eta[5] = nan_heading ? std::numeric_limits<double>::quiet_NaN() : heading_rad;
-    out.valid_mask = (1U << 3) | (1U << 4) | (1U << 5) | (1U << 9) | (1U << 10) | (1U << 11);
-    return rov::hal::Status::kOk;
-  }
-};
-
-class FakeBus final : public rov::hal::ThrusterOutput, public rov::hal::EscMonitor {
- public:
-  rov::hal::ThrusterSetpoints last{};
-  int writes = 0;
-  std::array<rov::hal::EscTelemetry, 8> escs{};
-  rov::hal::Status write(const rov::hal::ThrusterSetpoints& sp) override {
-    last = sp;
-    ++writes;
-    return rov::hal::Status::kOk;
-  }
-  [[nodiscard]] std::size_t thruster_count() const override { return 8; }
-  [[nodiscard]] std::size_t esc_count() const override { return 8; }
-  [[nodiscard]] rov::hal::EscTelemetry esc(std::size_t i) const override { return escs[i]; }
-  void report(std::int64_t now, std::uint32_t silent_mask = 0) {
-    for (std::size_t j = 0; j < 8; ++j) {
-      if ((silent_mask >> j) & 1U) continue;
-      escs[j].ever_seen = true;
-      escs[j].last_seen_ns = now;
-    }
-  }
-  [[nodiscard]] double max_abs() const {
-    double m = 0;
-    for (std::size_t j = 0; j < last.count; ++j) m = std::max(m, std::fabs(last.thrust[j]));
-    return m;
-  }
-};
-
-struct Rig {
-  rov::fw::FirmwareConfig cfg;
-  FakeMru mru;
-  FakeBus bus;
-  std::unique_ptr<rov::fw::FirmwareApp> app;
-  std::int64_t now = 5'000'000'000;
-  char reply[1024] = {};
-  Rig() {
-    std::string err;
-    EXPECT_TRUE(rov::fw::load_firmware_config(kConfig, cfg, err)) << err;
-    app = std::make_unique<rov::fw::FirmwareApp>(cfg, mru, bus, &bus, nullptr, nullptr);
-    EXPECT_EQ(app->init(now), "");
-  }
-  void tick(std::uint32_t silent_escs = 0, bool overran = false) {
-    now += kPeriod;
-    mru.t = now;
-    bus.report(now, silent_escs);
-    app->cycle(now, 0.02, overran, 0);
-  }
-  std::string cmd(const char* line) {
-    app->command(rov::fw::parse_command(line, std::strlen(line)), now, reply, sizeof reply);
-    return reply;
-  }
-};
 
 TEST(FirmwareApp, DisarmedSendsZeroArmedControls) {
   Rig r;

@@ -146,6 +146,39 @@ TEST(ThrusterBusMapping, PerThrusterCurve) {
   EXPECT_EQ(d.raw[0].cmd[1], 4096);  // sqrt(25/100) = 0.5 -> 4095.5 -> 4096
 }
 
+TEST(ThrusterBusMapping, ReversedThrusterSendsTheNegatedCommandOnItsOwnIndex) {
+  // Thrusters 1 and 3 (ESC 1 and 3) reversed: a positive ESC command pushes them against their
+  // direction, so thrust along the direction needs the negated command. The curve is thrust along the
+  // direction, so +12.85 N (F_fwd / 4) still takes the forward branch: u = 0.535 -> -4382.
+  DroneCanBusConfig c = make_config({0, 1, 2, 3, 4, 5});
+  c.thrusters[1].reversed = true;
+  c.thrusters[3].reversed = true;
+  c.thrusters[4].reversed = true;
+  c.thrusters[5].reversed = true;
+  FakeCanIo io;
+  DroneCanThrusterBus bus(c, io);
+  ASSERT_EQ(bus.open(), Status::kOk) << bus.error_text();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(bus.write(setpoints({12.85, 12.85, -9.975, -39.9, 0.0, nan})), Status::kOk);
+  const Decoded d = decode_sent(io);
+  ASSERT_EQ(d.raw.size(), 1U);
+  const dc::RawCommand& m = d.raw[0];
+  ASSERT_EQ(m.count, 6);
+  EXPECT_EQ(m.cmd[0], 4382);
+  EXPECT_EQ(m.cmd[1], -4382);
+  EXPECT_EQ(m.cmd[2], -4382);
+  EXPECT_EQ(m.cmd[3], 8191);  // full reverse thrust along the direction = full positive ESC command
+  EXPECT_EQ(m.cmd[4], 0);     // zero stays zero
+  EXPECT_EQ(m.cmd[5], 0);     // non-finite gives zero, reversed or not
+  EXPECT_EQ(bus.counters().tx.nonfinite_setpoints, 1U);
+  // write_zero() is all zero whatever the signs.
+  io.clear_sent();
+  ASSERT_EQ(bus.write_zero(), Status::kOk);
+  const Decoded z = decode_sent(io);
+  ASSERT_EQ(z.raw.size(), 1U);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(z.raw[0].cmd[i], 0) << i;
+}
+
 // ---- ESC index map and framing ----
 
 TEST(ThrusterBusMapping, EscIndexMapPlacesCommandsAndZeroesGaps) {

@@ -160,6 +160,29 @@ class ThrusterAllocator {
     }
   }
 
+  /// Largest wrench the thrusters can produce along each DOF alone, [N] or [N m]: for the
+  /// unit wrench e_i, the largest k with every thruster of k B^+ e_i inside its limits in
+  /// both directions (the smaller of the two). 0 for a DOF the allocation does not serve.
+  [[nodiscard]] Wrench deliverable() const {
+    Wrench out = Wrench::Zero();
+    for (int i = 0; i < 6; ++i) {
+      S k = S(0);
+      bool any = false;
+      for (int j = 0; j < count_; ++j) {
+        const S f = pinv_(j, i);
+        if (!(std::fabs(f) > S(0))) continue;
+        // +e_i needs f, -e_i needs -f: both must fit.
+        const S kp = f > S(0) ? f_max_(j) / f : f_min_(j) / f;
+        const S kn = f > S(0) ? -f_min_(j) / f : -f_max_(j) / f;
+        const S kj = std::fmin(kp, kn);
+        k = any ? std::fmin(k, kj) : kj;
+        any = true;
+      }
+      out(i) = any ? k : S(0);
+    }
+    return out;
+  }
+
   /// tau = B f (what the thrusters actually produce).
   [[nodiscard]] Wrench wrench(const Thrusts& f) const { return b_ * f; }
 
@@ -186,11 +209,19 @@ class AllocationSaturation {
  public:
   using Vec = Eigen::Matrix<S, 6, 1>;
   AllocationSaturation() = default;
-  explicit AllocationSaturation(const ThrusterAllocator<S, P>* alloc) : alloc_(alloc) {}
+  /// offset: a wrench added to the controller's command before allocation (the pilot's
+  /// open-loop force in STABILIZE), so that RMA judges the sum the thrusters must produce.
+  explicit AllocationSaturation(const ThrusterAllocator<S, P>* alloc, const Vec* offset = nullptr)
+      : alloc_(alloc), offset_(offset) {}
   /// tau_max is unused: the limits are the thrusters'.
   void factors(const Vec& tau, const Vec& /*tau_max*/, Vec& f_a) const {
     if (alloc_ == nullptr || !alloc_->configured()) {
       f_a.setOnes();
+      return;
+    }
+    if (offset_ != nullptr) {
+      const Vec sum = tau + *offset_;
+      alloc_->rma_factors(sum, f_a);
       return;
     }
     alloc_->rma_factors(tau, f_a);
@@ -198,6 +229,7 @@ class AllocationSaturation {
 
  private:
   const ThrusterAllocator<S, P>* alloc_ = nullptr;
+  const Vec* offset_ = nullptr;
 };
 
 }  // namespace rov::core

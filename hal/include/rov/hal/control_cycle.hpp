@@ -48,17 +48,7 @@ class ControlCycle {
   /// tracked, but sends zero thrust without stepping the controller.
   CycleReport run_once(const Reference& ref, double dt_s, bool enabled = true) {
     CycleReport rep;
-    ++counters_.cycles;
-    MotionSample sample;
-    rep.sensor = sensor_.read(sample);
-    if (rep.sensor == Status::kOk) {
-      last_ = sample;
-      have_sample_ = true;
-      age_cycles_ = 0;
-    } else if (age_cycles_ < UINT32_MAX) {
-      ++age_cycles_;
-    }
-
+    read_sensor(rep);
     ThrusterSetpoints sp;
     sp.count = output_.thruster_count();
     typename Controller::Measurement meas;
@@ -82,11 +72,47 @@ class ControlCycle {
                         cmd.faults.has(core::Fault::kCommandNonFinite);
       }
     }
-    last_sp_ = sp;
-    rep.output = output_.write(sp);
-    if (rep.output != Status::kOk) {
-      ++counters_.output_errors;
+    write(sp, rep);
+    return rep;
+  }
+
+  /// One open-loop cycle (MANUAL): the same sensor and staleness rules, but the controller
+  /// does not step (its estimates stay frozen) and the setpoints are Io::open_loop()'s.
+  CycleReport run_open_loop(bool enabled) {
+    CycleReport rep;
+    read_sensor(rep);
+    ThrusterSetpoints sp;
+    sp.count = output_.thruster_count();
+    typename Controller::Measurement meas;
+    if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
+      ++counters_.stale_cycles;
+      rep.stale = true;
+    } else if (enabled) {
+      io_.open_loop(sp);
+      rep.controlled = all_finite(sp);
+      if (!rep.controlled) {
+        sp.thrust.fill(0.0);
+        rep.nonfinite = true;
+      }
     }
+    write(sp, rep);
+    return rep;
+  }
+
+  /// One cycle that writes given setpoints (a disarmed motor test): the sensor is read so
+  /// staleness stays tracked; non-finite setpoints are replaced by zero.
+  CycleReport run_with_setpoints(const ThrusterSetpoints& given) {
+    CycleReport rep;
+    read_sensor(rep);
+    rep.stale = !have_sample_ || age_cycles_ >= stale_limit_;
+    if (rep.stale) ++counters_.stale_cycles;
+    ThrusterSetpoints sp = given;
+    sp.count = output_.thruster_count();
+    if (!all_finite(sp)) {
+      sp.thrust.fill(0.0);
+      rep.nonfinite = true;
+    }
+    write(sp, rep);
     return rep;
   }
 
@@ -98,6 +124,27 @@ class ControlCycle {
   [[nodiscard]] std::uint32_t sample_age_cycles() const { return have_sample_ ? age_cycles_ : UINT32_MAX; }
 
  private:
+  void read_sensor(CycleReport& rep) {
+    ++counters_.cycles;
+    MotionSample sample;
+    rep.sensor = sensor_.read(sample);
+    if (rep.sensor == Status::kOk) {
+      last_ = sample;
+      have_sample_ = true;
+      age_cycles_ = 0;
+    } else if (age_cycles_ < UINT32_MAX) {
+      ++age_cycles_;
+    }
+  }
+
+  void write(const ThrusterSetpoints& sp, CycleReport& rep) {
+    last_sp_ = sp;
+    rep.output = output_.write(sp);
+    if (rep.output != Status::kOk) {
+      ++counters_.output_errors;
+    }
+  }
+
   static bool all_finite(const ThrusterSetpoints& sp) {
     for (std::size_t i = 0; i < sp.count && i < sp.thrust.size(); ++i) {
       if (!std::isfinite(sp.thrust[i])) {

@@ -15,6 +15,7 @@ template <class Controller, int P = static_cast<int>(kMaxThrusters)>
 class SixDofIo {
  public:
   using Allocator = core::ThrusterAllocator<typename Controller::S, P>;
+  using Wrench = typename Allocator::Wrench;
 
   /// required_mask: the MotionSample::valid_mask bits a sample must have to be used (default
   /// all 12; roll and pitch enter J(eta) even when not controlled). Components not required
@@ -41,12 +42,18 @@ class SixDofIo {
     return true;
   }
 
+  /// The controller's command plus the feed-forward wrench, allocated and desaturated.
   void setpoints(const typename Controller::Command& cmd, ThrusterSetpoints& sp) {
-    typename Allocator::Thrusts f;
-    scale_ = static_cast<double>(alloc_.allocate(cmd.tau, f));
-    sp.count = static_cast<std::size_t>(alloc_.count());
-    for (std::size_t j = 0; j < sp.count; ++j) sp.thrust[j] = static_cast<double>(f(static_cast<int>(j)));
+    const Wrench tau = cmd.tau + feedforward_;
+    allocate(tau, sp);
   }
+
+  /// The feed-forward wrench alone (open loop: the controller does not step).
+  void open_loop(ThrusterSetpoints& sp) { allocate(feedforward_, sp); }
+
+  /// Body-frame wrench added to every command before allocation [N, N m] (zero by default).
+  void set_feedforward(const Wrench& w) { feedforward_ = w; }
+  [[nodiscard]] const Wrench& feedforward() const { return feedforward_; }
 
   /// Continuous heading of the last sample [rad].
   [[nodiscard]] double heading_rad() const { return psi_; }
@@ -54,8 +61,16 @@ class SixDofIo {
   [[nodiscard]] double last_scale() const { return scale_; }
 
  private:
+  void allocate(const Wrench& tau, ThrusterSetpoints& sp) {
+    typename Allocator::Thrusts f;
+    scale_ = static_cast<double>(alloc_.allocate(tau, f));
+    sp.count = static_cast<std::size_t>(alloc_.count());
+    for (std::size_t j = 0; j < sp.count; ++j) sp.thrust[j] = static_cast<double>(f(static_cast<int>(j)));
+  }
+
   const Allocator& alloc_;
   std::uint16_t required_;
+  Wrench feedforward_ = Wrench::Zero();
   core::AngleUnwrapper<double> unwrap_{};
   double psi_ = 0.0;
   double scale_ = 1.0;

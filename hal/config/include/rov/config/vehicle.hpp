@@ -20,6 +20,14 @@ struct ThrusterSpec {
   double time_constant_s = 0.0;        ///< first-order lag of the thrust
   int esc_index = 0;                   ///< index in DroneCAN RawCommand
   double allocation_weight = 1.0;      ///< W_jj of the weighted pseudo-inverse (larger: used less)
+  /// The ESC command sign: false, a positive ESC command pushes along `direction`; true
+  /// (`reversed = true`), it pushes the other way (motor wiring or ESC direction setting), so
+  /// the thruster bus sends the negated command. Geometry, allocation and the thrust curve
+  /// (max_forward_n is thrust along `direction`) do not change.
+  bool reversed = false;
+
+  /// +1 or -1: ESC command = command_sign() * curve.command(thrust along direction).
+  [[nodiscard]] double command_sign() const { return reversed ? -1.0 : 1.0; }
 };
 
 struct VehicleDescription {

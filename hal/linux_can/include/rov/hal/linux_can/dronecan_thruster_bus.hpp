@@ -1,7 +1,8 @@
 // The thruster bus of the vehicle over Linux SocketCAN: DroneCAN (UAVCAN v0) ESCs on CAN 2.0B.
 //
 // Out: uavcan.equipment.esc.RawCommand (1030, int14[<=20], index = ESC index) from thrust setpoints
-// through each thruster's ThrustCurve, and our own uavcan.protocol.NodeStatus (341) at 1 Hz.
+// through each thruster's ThrustCurve (negated for a reversed thruster: ThrusterChannel::reversed),
+// and our own uavcan.protocol.NodeStatus (341) at 1 Hz.
 // In:  uavcan.equipment.esc.Status (1034) per ESC, NodeStatus of the other nodes, and the SocketCAN
 // error frames of the controller (linux/can/error.h).
 // Wire format: protocols.md section 1 and the DSDL files named there; socket practice: section 2.
@@ -35,7 +36,11 @@ namespace rov::hal::linux_can {
 /// One thruster of the vehicle (in the vehicle file's thruster order).
 struct ThrusterChannel {
   std::uint8_t esc_index = 0;  ///< index into RawCommand::cmd and esc.Status::esc_index, 0..19
+  /// The thruster's thrust curve along its positive thrust direction (the vehicle file's `direction`).
   rov::core::ThrustCurve<double> curve{};
+  /// The vehicle file's `reversed`: a positive ESC command pushes against `direction`, so the
+  /// command sent is -curve.command(thrust).
+  bool reversed = false;
 };
 
 struct DroneCanBusConfig {

@@ -1,0 +1,91 @@
+// HAL fakes and a fake-clocked rig around FirmwareApp, shared by the firmware unit tests.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "app.hpp"
+#include "commands.hpp"
+#include "firmware_config.hpp"
+
+namespace rov::fw::testing {
+
+constexpr std::int64_t kPeriod = 20'000'000;  // 50 Hz
+inline const std::string kConfig = std::string(ROV_SOURCE_DIR) + "/firmware/rov_firmware.toml";
+
+class FakeMru final : public rov::hal::MotionSensor {
+ public:
+  bool silent = false;
+  bool nan_heading = false;
+  double heading_rad = 0.3;
+  std::int64_t t = 0;
+  rov::hal::Status read(rov::hal::MotionSample& out) override {
+    if (silent) return rov::hal::Status::kNoData;
+    out = rov::hal::MotionSample{};
+    out.stamp_ns = t;
+    out.eta[5] = nan_heading ? std::numeric_limits<double>::quiet_NaN() : heading_rad;
+    out.valid_mask = (1U << 3) | (1U << 4) | (1U << 5) | (1U << 9) | (1U << 10) | (1U << 11);
+    return rov::hal::Status::kOk;
+  }
+};
+
+class FakeBus final : public rov::hal::ThrusterOutput, public rov::hal::EscMonitor {
+ public:
+  rov::hal::ThrusterSetpoints last{};
+  int writes = 0;
+  std::array<rov::hal::EscTelemetry, 8> escs{};
+  rov::hal::Status write(const rov::hal::ThrusterSetpoints& sp) override {
+    last = sp;
+    ++writes;
+    return rov::hal::Status::kOk;
+  }
+  [[nodiscard]] std::size_t thruster_count() const override { return 8; }
+  [[nodiscard]] std::size_t esc_count() const override { return 8; }
+  [[nodiscard]] rov::hal::EscTelemetry esc(std::size_t i) const override { return escs[i]; }
+  void report(std::int64_t now, std::uint32_t silent_mask = 0) {
+    for (std::size_t j = 0; j < 8; ++j) {
+      if ((silent_mask >> j) & 1U) continue;
+      escs[j].ever_seen = true;
+      escs[j].last_seen_ns = now;
+    }
+  }
+  [[nodiscard]] double max_abs() const {
+    double m = 0;
+    for (std::size_t j = 0; j < last.count; ++j) m = std::max(m, std::fabs(last.thrust[j]));
+    return m;
+  }
+};
+
+struct Rig {
+  rov::fw::FirmwareConfig cfg;
+  FakeMru mru;
+  FakeBus bus;
+  std::unique_ptr<rov::fw::FirmwareApp> app;
+  std::int64_t now = 5'000'000'000;
+  char reply[1024] = {};
+  Rig() {
+    std::string err;
+    EXPECT_TRUE(rov::fw::load_firmware_config(kConfig, cfg, err)) << err;
+    app = std::make_unique<rov::fw::FirmwareApp>(cfg, mru, bus, &bus, nullptr, nullptr);
+    EXPECT_EQ(app->init(now), "");
+  }
+  void tick(std::uint32_t silent_escs = 0, bool overran = false) {
+    now += kPeriod;
+    mru.t = now;
+    bus.report(now, silent_escs);
+    app->cycle(now, 0.02, overran, 0);
+  }
+  std::string cmd(const char* line) {
+    app->command(rov::fw::parse_command(line, std::strlen(line)), now, reply, sizeof reply);
+    return reply;
+  }
+};
+
+}  // namespace rov::fw::testing

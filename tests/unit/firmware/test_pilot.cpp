@@ -1,0 +1,451 @@
+// Pilot modes, buttons and link failsafes as pure policy (firmware/src/pilot_modes.*,
+// link_failsafe.*), and the per-DOF deliverable wrench of the allocation they scale by.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "app_fakes.hpp"
+#include "link_failsafe.hpp"
+#include "pilot_modes.hpp"
+#include "rov/config/six_dof.hpp"
+#include "rov/config/vehicle.hpp"
+
+namespace {
+
+using rov::fw::FailsafeAction;
+using rov::fw::FlightMode;
+using rov::fw::LinkFailsafe;
+using rov::fw::OperatorParams;
+using rov::fw::PilotModes;
+using Vec6 = PilotModes::Vec6;
+constexpr std::int64_t kS = 1'000'000'000;
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(PilotSticks, NormalizedAsQGroundControlSendsThem) {
+  rov::fw::PilotSticks s;
+  auto in = rov::fw::normalize_sticks(s);
+  EXPECT_EQ(in.surge, 0.0);
+  EXPECT_EQ(in.heave_up, 0.0) << "z = 500 is neutral";
+  s.x = 1000;
+  s.y = -500;
+  s.z = 1000;
+  s.r = -1000;
+  in = rov::fw::normalize_sticks(s);
+  EXPECT_EQ(in.surge, 1.0);
+  EXPECT_EQ(in.sway, -0.5);
+  EXPECT_EQ(in.heave_up, 1.0);
+  EXPECT_EQ(in.yaw, -1.0);
+  s.x = 32767;  // out of range: saturates
+  s.z = -32768;
+  in = rov::fw::normalize_sticks(s);
+  EXPECT_EQ(in.surge, 1.0);
+  EXPECT_EQ(in.heave_up, -1.0);
+}
+
+TEST(Buttons, ArduSubDefaultsOnPressEdgesOnly) {
+  rov::fw::ButtonDecoder d;
+  auto e = d.update(1U << 6);
+  EXPECT_TRUE(e.arm);
+  EXPECT_FALSE(e.disarm);
+  e = d.update(1U << 6);  // held: no new event
+  EXPECT_FALSE(e.any());
+  e = d.update(0);
+  EXPECT_FALSE(e.any());
+  e = d.update((1U << 4) | (1U << 1) | (1U << 3) | (1U << 2));
+  EXPECT_TRUE(e.disarm);
+  EXPECT_TRUE(e.manual);
+  EXPECT_TRUE(e.stabilize);
+  EXPECT_TRUE(e.depth_hold);
+  d.reset();
+  e = d.update(1U << 11);
+  EXPECT_TRUE(e.gain_up);
+  e = d.update((1U << 5) | (1U << 12));  // shift + 12 is a trim, not gain down
+  EXPECT_FALSE(e.gain_down);
+}
+
+TEST(Buttons, GainStepsByQuarterOfTheRangeAndClamps) {
+  OperatorParams p;  // 0.25..1.0, 4 steps, 0.5
+  EXPECT_DOUBLE_EQ(rov::fw::step_gain(p, true), 0.6875);
+  p.pilot_gain = 1.0;
+  EXPECT_DOUBLE_EQ(rov::fw::step_gain(p, true), 1.0);
+  p.pilot_gain = 0.3;
+  EXPECT_DOUBLE_EQ(rov::fw::step_gain(p, false), 0.25);
+}
+
+TEST(PilotModes, DepthAndPositionModesRefusedWithoutTheirSensors) {
+  EXPECT_TRUE(PilotModes::can_enter(FlightMode::kManual).ok());
+  EXPECT_TRUE(PilotModes::can_enter(FlightMode::kStabilize).ok());
+  const auto a = PilotModes::can_enter(FlightMode::kAltHold);
+  EXPECT_EQ(a.result, rov::fw::OpResult::kDenied);
+  EXPECT_STRNE(a.why, "");
+  EXPECT_EQ(PilotModes::can_enter(FlightMode::kPosHold).result, rov::fw::OpResult::kDenied);
+  EXPECT_NE(PilotModes::can_enter(static_cast<FlightMode>(77)).result, rov::fw::OpResult::kAccepted);
+  for (auto m : {FlightMode::kAltHold, FlightMode::kPosHold, FlightMode::kAcro, FlightMode::kSurface}) {
+    EXPECT_LE(std::strlen(PilotModes::can_enter(m).why), 50U);
+  }
+}
+
+TEST(PilotModes, ManualIsOpenLoopWrenchScaledByGainAndDeliverable) {
+  PilotModes m;
+  m.enter(FlightMode::kManual, Vec6::Zero());
+  OperatorParams p;
+  p.pilot_gain = 0.5;
+  p.pilot_wrench_fraction = 0.8;
+  Vec6 deliv;
+  deliv << 100, 80, 120, 10, 10, 20;
+  rov::fw::StickInput in;
+  in.surge = 1.0;
+  in.sway = -0.5;
+  in.heave_up = 1.0;
+  in.yaw = 0.25;
+  const auto out = m.update(in, Vec6::Zero(), deliv, p, 0.02);
+  EXPECT_FALSE(out.closed_loop);
+  EXPECT_DOUBLE_EQ(out.feedforward(0), 0.4 * 100);
+  EXPECT_DOUBLE_EQ(out.feedforward(1), -0.5 * 0.4 * 80);
+  EXPECT_DOUBLE_EQ(out.feedforward(2), -0.4 * 120) << "stick up = ascend = -z body force";
+  EXPECT_DOUBLE_EQ(out.feedforward(3), 0.0);
+  EXPECT_DOUBLE_EQ(out.feedforward(4), 0.0);
+  EXPECT_DOUBLE_EQ(out.feedforward(5), 0.25 * 0.4 * 20);
+}
+
+TEST(PilotModes, StabilizeIntegratesYawStickAndHoldsWhenReleased) {
+  PilotModes m;
+  Vec6 eta = Vec6::Zero();
+  eta(5) = 1.0;
+  eta(3) = 0.1;
+  m.enter(FlightMode::kStabilize, eta);
+  EXPECT_DOUBLE_EQ(m.reference()(5), 1.0) << "bumpless: reference at the current heading";
+  EXPECT_DOUBLE_EQ(m.reference()(3), 0.0) << "level";
+  OperatorParams p;
+  p.pilot_gain = 1.0;
+  p.max_yaw_rate_deg_s = 30.0;
+  rov::fw::StickInput in;
+  in.yaw = 0.5;  // 15 deg/s
+  in.surge = 1.0;
+  Vec6 deliv = Vec6::Constant(50.0);
+  for (int k = 0; k < 50; ++k) {  // 1 s; the vehicle follows the reference
+    const auto out = m.update(in, eta, deliv, p, 0.02);
+    EXPECT_TRUE(out.closed_loop);
+    EXPECT_DOUBLE_EQ(out.feedforward(0), 50.0);
+    EXPECT_DOUBLE_EQ(out.feedforward(5), 0.0) << "yaw is closed loop in STABILIZE";
+    eta(5) = out.r(5);
+  }
+  EXPECT_NEAR(m.reference()(5), 1.0 + 15.0 * kPi / 180.0, 1e-12);
+  in.yaw = 0.0;
+  const double held = m.reference()(5);
+  for (int k = 0; k < 50; ++k) m.update(in, eta, deliv, p, 0.02);
+  EXPECT_DOUBLE_EQ(m.reference()(5), held);
+  // Bad dt integrates nothing.
+  in.yaw = 1.0;
+  m.update(in, eta, deliv, p, std::nan(""));
+  m.update(in, eta, deliv, p, -0.02);
+  EXPECT_DOUBLE_EQ(m.reference()(5), held);
+}
+
+TEST(PilotModes, YawStickCannotLeadAStuckVehicleByMoreThan45Degrees) {
+  PilotModes m;
+  Vec6 eta = Vec6::Zero();
+  m.enter(FlightMode::kStabilize, eta);
+  OperatorParams p;
+  p.pilot_gain = 1.0;
+  p.max_yaw_rate_deg_s = 90.0;
+  rov::fw::StickInput in;
+  in.yaw = 1.0;
+  for (int k = 0; k < 500; ++k) m.update(in, eta, Vec6::Zero(), p, 0.02);  // 10 s, vehicle held at 0
+  EXPECT_NEAR(m.reference()(5), PilotModes::kMaxYawLeadRad, 1e-12);
+  // A heading set beyond the lead is not pulled back by the stick.
+  m.set_heading(3.0);
+  m.update(in, eta, Vec6::Zero(), p, 0.02);
+  EXPECT_DOUBLE_EQ(m.reference()(5), 3.0);
+  in.yaw = -1.0;
+  m.update(in, eta, Vec6::Zero(), p, 0.02);
+  EXPECT_NEAR(m.reference()(5), 3.0 - 90.0 * kPi / 180.0 * 0.02, 1e-12) << "turning back is always allowed";
+}
+
+// --- Link failsafes ---------------------------------------------------------------------
+
+TEST(LinkFailsafe, NothingWithoutAGcsEverSeen) {
+  LinkFailsafe f;
+  OperatorParams p;
+  f.on_arm(0);
+  for (std::int64_t t = 0; t < 20 * kS; t += kS / 50) {
+    const auto o = f.update(t, true, p);
+    EXPECT_FALSE(o.disarm);
+    EXPECT_FALSE(o.neutral_sticks);
+  }
+}
+
+TEST(LinkFailsafe, PilotInputLostAtTimeoutNeutralAndDisarm) {
+  LinkFailsafe f;
+  OperatorParams p;  // 3 s, disarm
+  f.on_heartbeat(0);
+  f.on_arm(0);
+  std::int64_t fired = -1;
+  for (std::int64_t t = 0; t <= 5 * kS; t += kS / 50) {
+    f.on_heartbeat(t);
+    if (t <= kS) f.on_sticks(t);  // sticks stop after 1 s
+    const auto o = f.update(t, true, p);
+    if (o.pilot_lost_now) {
+      fired = t;
+      EXPECT_TRUE(o.disarm);
+      EXPECT_TRUE(o.neutral_sticks);
+      break;
+    }
+    EXPECT_FALSE(o.disarm);
+  }
+  EXPECT_EQ(fired, 4 * kS) << "3 s after the last MANUAL_CONTROL, on the cycle that reaches it";
+}
+
+TEST(LinkFailsafe, WarnOnlyHoldsNeutralAndRecovers) {
+  LinkFailsafe f;
+  OperatorParams p;
+  p.fs_pilot_input = FailsafeAction::kWarn;
+  p.fs_pilot_timeout_s = 1.0;
+  f.on_sticks(0);
+  f.on_arm(0);
+  auto o = f.update(kS, true, p);
+  EXPECT_TRUE(o.pilot_lost_now);
+  EXPECT_FALSE(o.disarm);
+  EXPECT_TRUE(o.neutral_sticks);
+  o = f.update(kS + kS / 50, true, p);
+  EXPECT_FALSE(o.pilot_lost_now) << "said once";
+  EXPECT_TRUE(o.neutral_sticks);
+  f.on_sticks(2 * kS);
+  o = f.update(2 * kS, true, p);
+  EXPECT_TRUE(o.pilot_back_now);
+  EXPECT_FALSE(o.neutral_sticks);
+}
+
+TEST(LinkFailsafe, GcsHeartbeatLostAtFiveSeconds) {
+  LinkFailsafe f;
+  OperatorParams p;
+  f.on_heartbeat(0);
+  f.on_arm(0);
+  std::int64_t fired = -1;
+  for (std::int64_t t = 0; t <= 8 * kS; t += kS / 50) {
+    f.on_sticks(t);  // the sticks keep coming: only the heartbeat is missing
+    const auto o = f.update(t, true, p);
+    if (o.gcs_lost_now) {
+      fired = t;
+      EXPECT_TRUE(o.disarm);
+      break;
+    }
+  }
+  EXPECT_EQ(fired, 5 * kS);
+}
+
+TEST(LinkFailsafe, TimersStartAtArmingAndDisabledMeansNothing) {
+  LinkFailsafe f;
+  OperatorParams p;
+  f.on_heartbeat(0);
+  f.on_sticks(0);
+  // Disarmed for a minute without traffic: nothing, and arming then does not trip at once.
+  for (std::int64_t t = 0; t < 60 * kS; t += kS) EXPECT_FALSE(f.update(t, false, p).disarm);
+  f.on_arm(60 * kS);
+  EXPECT_FALSE(f.update(60 * kS + kS / 50, true, p).disarm);
+  EXPECT_TRUE(f.update(63 * kS, true, p).pilot_lost_now);
+  p.fs_pilot_input = FailsafeAction::kDisabled;
+  p.fs_gcs = FailsafeAction::kDisabled;
+  LinkFailsafe g;
+  g.on_heartbeat(0);
+  g.on_arm(0);
+  for (std::int64_t t = 0; t < 30 * kS; t += kS / 10) {
+    const auto o = g.update(t, true, p);
+    EXPECT_FALSE(o.disarm);
+    EXPECT_FALSE(o.neutral_sticks);
+  }
+}
+
+// --- Deliverable wrench of the BlueROV2 Heavy -------------------------------------------
+
+TEST(Allocation, DeliverableWrenchFitsEveryThrusterBothWays) {
+  rov::config::VehicleDescription v;
+  std::string err;
+  ASSERT_TRUE(rov::config::load_vehicle(std::string(ROV_SOURCE_DIR) + "/sim_host/vehicles/bluerov2_heavy.toml", v, err))
+      << err;
+  rov::config::SixDofAllocator a;
+  ASSERT_EQ(rov::config::make_allocator(v, 0x38U, 0U, a), rov::core::AllocationError::kOk);
+  const auto d = a.deliverable();
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_GT(d(i), 0.0) << "DOF " << i;
+    int saturating_sides = 0;
+    for (double sign : {1.0, -1.0}) {
+      rov::config::SixDofAllocator::Wrench w = rov::config::SixDofAllocator::Wrench::Zero();
+      w(i) = sign * d(i);
+      rov::config::SixDofAllocator::Thrusts f;
+      EXPECT_NEAR(a.allocate(w, f), 1.0, 1e-12) << "DOF " << i << " at its deliverable needs no desaturation";
+      w(i) = sign * d(i) * 1.01;
+      if (a.allocate(w, f) < 1.0) ++saturating_sides;
+    }
+    EXPECT_GE(saturating_sides, 1) << "DOF " << i << ": 1 % more must saturate a thruster in the limiting direction";
+  }
+  // Heave: four vertical T200s, limited by the reverse maximum (39.9 N each) in one direction.
+  EXPECT_NEAR(d(2), 4 * 39.9, 1e-6);
+}
+
+// --- The app's operator face on HAL fakes (OperatorPort) ----------------------------------
+
+using rov::fw::OpResult;
+using rov::fw::testing::kPeriod;
+using rov::fw::testing::Rig;
+
+std::string drain_texts(rov::fw::FirmwareApp& app) {
+  std::string all;
+  rov::fw::StatusText t;
+  while (app.pop_status_text(t)) {
+    EXPECT_LE(std::strlen(t.text), 50U);
+    all += t.text;
+    all += '\n';
+  }
+  return all;
+}
+
+rov::config::SixDofAllocator::Wrench wrench_of(const Rig& r) {
+  rov::config::SixDofAllocator a;
+  EXPECT_EQ(rov::config::make_allocator(r.cfg.vehicle, r.cfg.controller.dof_mask, 0U, a),
+            rov::core::AllocationError::kOk);
+  rov::config::SixDofAllocator::Thrusts f = rov::config::SixDofAllocator::Thrusts::Zero();
+  for (int j = 0; j < 8; ++j) f(j) = r.bus.last.thrust[static_cast<std::size_t>(j)];
+  return a.wrench(f);
+}
+
+TEST(OperatorApp, BootsInTheConfiguredModeAndRefusesDepthModes) {
+  Rig r;
+  EXPECT_EQ(r.app->mode(), FlightMode::kStabilize);
+  EXPECT_EQ(r.app->state().mode, FlightMode::kStabilize);
+  const auto a = r.app->set_mode(2, true, r.now);
+  EXPECT_EQ(a.result, OpResult::kDenied);
+  EXPECT_EQ(r.app->mode(), FlightMode::kStabilize);
+  EXPECT_NE(drain_texts(*r.app).find("ALT_HOLD refused"), std::string::npos);
+  EXPECT_EQ(r.app->set_mode(12345, true, r.now).result, OpResult::kUnsupported);
+  EXPECT_NE(drain_texts(*r.app).find("unknown mode"), std::string::npos);
+  EXPECT_EQ(r.cmd("mode manual"), "ok mode MANUAL");
+  EXPECT_EQ(r.app->mode(), FlightMode::kManual);
+  EXPECT_NE(drain_texts(*r.app).find("Mode MANUAL"), std::string::npos);
+}
+
+TEST(OperatorApp, RefusedArmIsExplained) {
+  Rig r;
+  r.mru.silent = true;
+  for (int k = 0; k < 5; ++k) r.tick();
+  drain_texts(*r.app);
+  const auto a = r.app->arm(true, false, true, r.now);
+  EXPECT_EQ(a.result, OpResult::kFailed);
+  EXPECT_STREQ(a.why, "no valid motion data");
+  EXPECT_NE(drain_texts(*r.app).find("Arm refused: no valid motion data"), std::string::npos);
+  EXPECT_FALSE(r.app->state().armed);
+}
+
+TEST(OperatorApp, ManualIsOpenLoopWithFrozenEstimates) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  ASSERT_TRUE(r.app->set_mode(19, true, r.now).ok());
+  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  const auto theta0 = r.app->controller().theta_hat();
+  rov::fw::PilotSticks s;
+  s.x = 1000;  // full forward
+  for (int k = 0; k < 20; ++k) {
+    r.app->gcs_heartbeat(r.now);
+    r.app->manual_control(s, r.now);
+    r.tick();
+  }
+  EXPECT_TRUE(r.app->state().armed);
+  EXPECT_EQ(r.app->controller().theta_hat(), theta0) << "the controller does not step in MANUAL";
+  EXPECT_FALSE(r.app->state().adapting);
+  const auto w = wrench_of(r);
+  const double expect = r.cfg.pilot.pilot_gain * r.cfg.pilot.pilot_wrench_fraction * r.app->deliverable()(0);
+  EXPECT_NEAR(w(0), expect, 1e-6 * expect) << "full forward stick = gain x fraction x deliverable surge";
+  for (int i = 1; i < 6; ++i) EXPECT_NEAR(w(i), 0.0, 1e-6) << "DOF " << i;
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_GE(r.app->state().pwm_us[static_cast<std::size_t>(j)], 1100);
+    EXPECT_LE(r.app->state().pwm_us[static_cast<std::size_t>(j)], 1900);
+  }
+}
+
+TEST(OperatorApp, StabilizeYawStickTurnsTheReferenceAtTheCommandedRate) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  const double psi0 = r.app->pilot_modes().reference()(5);
+  EXPECT_NEAR(psi0, r.mru.heading_rad, 1e-12) << "armed at the current heading";
+  rov::fw::PilotSticks s;
+  s.r = 1000;
+  s.x = 500;
+  for (int k = 0; k < 50; ++k) {  // 1 s
+    r.app->gcs_heartbeat(r.now);
+    r.app->manual_control(s, r.now);
+    r.tick();
+  }
+  const double rate = r.cfg.pilot.pilot_gain * r.cfg.pilot.max_yaw_rate_deg_s * kPi / 180.0;
+  EXPECT_NEAR(r.app->pilot_modes().reference()(5) - psi0, rate * 1.0, 1e-9);
+  EXPECT_TRUE(r.app->state().adapting);
+  EXPECT_GT(wrench_of(r)(0), 0.0) << "forward stick adds surge force in STABILIZE";
+}
+
+TEST(OperatorApp, PilotInputLossDisarmsAtTheTimeout) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  rov::fw::PilotSticks s;
+  r.app->gcs_heartbeat(r.now);
+  r.app->manual_control(s, r.now);
+  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  const std::int64_t last_sticks = r.now;
+  drain_texts(*r.app);
+  std::int64_t disarmed_at = 0;
+  for (int k = 0; k < 300 && disarmed_at == 0; ++k) {
+    r.app->gcs_heartbeat(r.now);  // heartbeats go on; the sticks stopped
+    r.tick();
+    if (!r.app->state().armed) disarmed_at = r.now;
+  }
+  ASSERT_NE(disarmed_at, 0);
+  EXPECT_GE(disarmed_at - last_sticks, 3'000'000'000);
+  EXPECT_LE(disarmed_at - last_sticks, 3'000'000'000 + kPeriod);
+  const auto texts = drain_texts(*r.app);
+  EXPECT_NE(texts.find("Lost manual control"), std::string::npos) << texts;
+  EXPECT_EQ(r.bus.max_abs(), 0.0);
+}
+
+TEST(OperatorApp, ButtonsArmSwitchModeAndStepTheGain) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  rov::fw::PilotSticks s;
+  s.buttons = 1U << 6;
+  r.app->manual_control(s, r.now);
+  EXPECT_TRUE(r.app->state().armed || r.app->supervisor().state() == rov::fw::ArmState::kArmed);
+  s.buttons = 1U << 1;
+  r.app->manual_control(s, r.now);
+  EXPECT_EQ(r.app->mode(), FlightMode::kManual);
+  s.buttons = 1U << 11;
+  r.app->manual_control(s, r.now);
+  EXPECT_DOUBLE_EQ(r.app->params().pilot_gain, 0.6875);
+  EXPECT_NE(drain_texts(*r.app).find("#Gain is 69%"), std::string::npos);
+  s.buttons = 1U << 4;
+  r.app->manual_control(s, r.now);
+  EXPECT_EQ(r.app->supervisor().state(), rov::fw::ArmState::kDisarmed);
+}
+
+TEST(OperatorApp, MotorTestSpinsOneThrusterOnlyWhileDisarmed) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  ASSERT_TRUE(r.app->motor_test(3, 20.0, 1.0, r.now).ok());
+  r.tick();
+  for (std::size_t j = 0; j < 8; ++j) {
+    if (j == 2) {
+      EXPECT_GT(r.bus.last.thrust[j], 0.0);
+    } else {
+      EXPECT_EQ(r.bus.last.thrust[j], 0.0) << j;
+    }
+  }
+  for (int k = 0; k < 50; ++k) r.tick();
+  EXPECT_EQ(r.bus.max_abs(), 0.0) << "ends at its deadline";
+  EXPECT_EQ(r.app->motor_test(1, 99.0, 1.0, r.now).result, OpResult::kFailed) << "above MOT_TEST_MAX_PCT";
+  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  const auto a = r.app->motor_test(1, 10.0, 1.0, r.now);
+  EXPECT_EQ(a.result, OpResult::kDenied);
+  EXPECT_NE(drain_texts(*r.app).find("Motor test refused"), std::string::npos);
+  EXPECT_EQ(r.cmd("motor-test 1 10 1"), std::string("error ") + a.why);
+}
+
+}  // namespace
