@@ -285,8 +285,7 @@ void Pilot::send(const PilotDatagram& d, std::int64_t now, double t) {
         std::printf("rov_sim hil: pilot: t=%.3f sent DO_SET_MODE %s (%u)\n", t, d.row->mode_name.c_str(),
                     static_cast<unsigned>(d.row->mode));
       } else {
-        std::printf("rov_sim hil: pilot: t=%.3f sent COMPONENT_ARM_DISARM %s\n", t,
-                    d.param1 > 0.5F ? "arm" : "disarm");
+        std::printf("rov_sim hil: pilot: t=%.3f sent COMPONENT_ARM_DISARM %s\n", t, d.param1 > 0.5F ? "arm" : "disarm");
       }
       std::fflush(stdout);
       break;
@@ -296,7 +295,8 @@ void Pilot::send(const PilotDatagram& d, std::int64_t now, double t) {
     ++send_errors_;  // ECONNREFUSED while nobody listens yet, ENOBUFS: a real GCS drops it too
     return;
   }
-  if (tx_.size() < tx_.capacity()) tx_.push_back(TxRow{now, t < 0.0 ? std::nan("") : t, d, static_cast<std::uint16_t>(n)});
+  if (tx_.size() < tx_.capacity())
+    tx_.push_back(TxRow{now, t < 0.0 ? std::nan("") : t, d, static_cast<std::uint16_t>(n)});
 }
 
 void Pilot::receive(std::int64_t now, double t) {

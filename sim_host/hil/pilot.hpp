@@ -54,12 +54,12 @@ namespace rov::sim::hil {
 struct PilotRow {
   double t_s = 0.0;
   bool has_mode = false;
-  std::uint32_t mode = 0;   ///< ArduSub custom mode number
-  std::string mode_name;    ///< as written
-  int arm = -1;             ///< -1 no command, 0 disarm, 1 arm
+  std::uint32_t mode = 0;  ///< ArduSub custom mode number
+  std::string mode_name;   ///< as written
+  int arm = -1;            ///< -1 no command, 0 disarm, 1 arm
   std::int16_t x = 0, y = 0, z = 500, r = 0;
   std::uint32_t buttons = 0;
-  bool stop_sticks = false;     ///< in effect for this row (inherited unless the row says)
+  bool stop_sticks = false;  ///< in effect for this row (inherited unless the row says)
   bool stop_heartbeat = false;
 };
 

@@ -170,8 +170,8 @@ TEST(HilPilot, ScenarioLoaderAcceptsPilotTables) {
   base.replace(base.find(rel), rel.size(), "\"" + std::string(ROV_TEST_SOURCE_DIR) + "/sim_host/vehicles/");
   rov::sim::ScenarioSpec spec;
   std::string err;
-  EXPECT_TRUE(rov::sim::load_scenario(write_tmp("pilot_scen.toml", base + "[[pilot]]\nt_s = 0.0\nx = 100\n"), spec,
-                                      err))
+  EXPECT_TRUE(
+      rov::sim::load_scenario(write_tmp("pilot_scen.toml", base + "[[pilot]]\nt_s = 0.0\nx = 100\n"), spec, err))
       << err;
   EXPECT_FALSE(rov::sim::load_scenario(write_tmp("pilot_scen2.toml", base + "[[pilots]]\nt_s = 0.0\n"), spec, err));
 }

@@ -20,9 +20,10 @@ Tests (exit 0 pass, 1 fail, 77 skip without vcan0; PASS/FAIL and MEASURED lines)
               sticks stop -> all-zero RawCommands (disarmed) + STATUSTEXT; heartbeats stop (sticks
               go on, decoy heartbeats from system 254 and of a non-GCS type from 255) -> disarm.
   mavproxy    MAVProxy 1.8.75, unmodified (modules log, param, arm, mode), as a second ground
-              station: connects, announces our mode (MANUAL), `arm throttle` arms, `mode
-              STABILIZE` (SET_MODE), `disarm` disarms, each confirmed by the firmware's `status`
-              on the command socket. MAVProxy sends no MANUAL_CONTROL, so this run sets
+              station: connects, downloads the parameters, announces our mode (the one `status`
+              reports), `arm throttle` arms, `mode STABILIZE` (or MANUAL if already in
+              STABILIZE; MAVProxy sends DO_SET_MODE) switches, `disarm` (target component 0)
+              disarms, each confirmed by the firmware's `status` on the command socket. MAVProxy sends no MANUAL_CONTROL, so this run sets
               fs_pilot_input = "warn".
   robustness  armed in STABILIZE, neutral sticks from the real GCS: bad input (wrong CRC, wrong
               sysid, wrong target, unknown message id, cut-off frame, bad length, signed,
@@ -34,11 +35,11 @@ Tests (exit 0 pass, 1 fail, 77 skip without vcan0; PASS/FAIL and MEASURED lines)
               sticks) while the real GCS flies: the loop's wake-up latency p99 over the flood
               (telemetry log) <= 20 ms (one period) and overruns + missed periods <= 2 % of the
               cycles, no flood frame commanded, and a stick change of the real GCS changes the
-              RawCommands. This run sets fs_gcs = "warn": the flood takes most of the kernel
-              queue, so the GCS's heartbeats are mostly lost (measured and printed).
+              RawCommands (forward stick from 2 s into the flood to its end, within 1 s). This run
+              sets fs_gcs = "warn": the flood takes most of the kernel queue, so the GCS's
+              heartbeats are mostly lost (measured and printed).
 """
 import argparse
-import math
 import os
 import re
 import signal
@@ -534,10 +535,11 @@ def test_mavproxy(a):
         check(wait_line(r"\bARMED\b", 10, n0) is not None, "MAVProxy says ARMED")
         check(wait_status(rig, lambda s: "state=armed" in s, 3.0) is not None, "`status`: armed by `arm throttle`")
         n0 = len(lines)
-        send("mode STABILIZE")
-        check(wait_status(rig, lambda s: "mode=STABILIZE" in s, 4.0) is not None,
-              "`status`: mode=STABILIZE after MAVProxy's `mode STABILIZE`")
-        check(wait_line(r"Mode STABILIZE|STABILIZE>", 6, n0) is not None, "MAVProxy shows STABILIZE")
+        other = "STABILIZE" if mode != "STABILIZE" else "MANUAL"
+        send(f"mode {other}")
+        check(wait_status(rig, lambda s: f"mode={other}" in s, 4.0) is not None,
+              f"`status`: mode={other} after MAVProxy's `mode {other}`")
+        check(wait_line(rf"Mode {other}|{other}>", 6, n0) is not None, f"MAVProxy shows {other}")
         n0 = len(lines)
         send("disarm")
         check(wait_line(r"DISARMED", 10, n0) is not None, "MAVProxy says DISARMED")
@@ -688,7 +690,7 @@ def test_robustness(a):
               f"still armed in STABILIZE ({c1.get('state')}, {c1.get('mode')})")
 
         # Flood: >= 10 000 datagrams/s from one socket for 5 s, wrong-sysid forward sticks; the real GCS
-        # (another socket) keeps flying; at 2.5 s its sticks go to full forward, at 4.0 s back to neutral.
+        # (another socket) keeps flying; from 2.0 s into the flood to its end its sticks are full forward.
         from pymavlink.dialects.v20 import ardupilotmega as mav2
         m254 = mav2.MAVLink(None, srcSystem=254, srcComponent=190)
         payload = m254.manual_control_encode(1, 1000, 0, 500, 0, 0).pack(m254).hex()
@@ -700,16 +702,14 @@ def test_robustness(a):
         t_fwd = t_neutral = None
         while fl.poll() is None:
             el = time.time() - t_f0
-            if t_fwd is None and el >= 2.5:
+            if t_fwd is None and el >= 2.0:
                 gcs.sticks = {"x": 1000}
                 t_fwd = time.time()
-            if t_neutral is None and el >= 4.0:
-                gcs.sticks = {}
-                t_neutral = time.time()
             polls.append((time.time(), kv(rig.status())))
             time.sleep(0.2)
         out = fl.stdout.read()
-        t_f1 = time.time()
+        t_f1 = t_neutral = time.time()
+        gcs.sticks = {}
         print("flood: " + out.strip(), flush=True)
         m = re.search(r"sent=(\d+) refused=(\d+) seconds=([0-9.]+) rate=(\d+)", out)
         flood = {"sent": int(m.group(1)), "rate": int(m.group(4)), "seconds": float(m.group(3))} if m else {}

@@ -21,6 +21,19 @@ for args in "paper --out $tmp/x --case 7" "paper --out $tmp/x --case 0" "paper -
   check "[ ! -e '$tmp/x' ]" "'$args' left files behind"
 done
 
+# --help, alone or after any subcommand: its usage on stdout, nothing on stderr, exit 0.
+for args in "--help" "-h" "paper --help" "nyquist --help" "scenario --help" "hil --help" "hil --can vcan0 -h"; do
+  # shellcheck disable=SC2086
+  "$sim" $args >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  sub=${args%% *}
+  [ "${sub#-}" != "$sub" ] && sub=""
+  check "[ $rc -eq 0 ]" "'$args' exit $rc, expected 0"
+  check "[ ! -s '$tmp/err' ]" "'$args' wrote to stderr: $(cat "$tmp/err")"
+  check "grep -q '^usage: rov_sim $sub' '$tmp/out'" "'$args' printed no usage: $(head -2 "$tmp/out")"
+done
+check "grep -q -- '--mavlink HOST:PORT' '$tmp/out'" "rov_sim hil --help does not document --mavlink"
+
 # One case, no plot: CSV with the exact header and 30000 rows of 9 numbers.
 "$sim" paper --out "$tmp/run" --case 5 --no-plot >"$tmp/summary" 2>"$tmp/err"
 check "[ $? -eq 0 ]" "paper --case 5 failed: $(cat "$tmp/err")"

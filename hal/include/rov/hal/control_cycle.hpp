@@ -52,19 +52,12 @@ class ControlCycle {
     ThrusterSetpoints sp;
     sp.count = output_.thruster_count();
     typename Controller::Measurement meas;
-    if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
-      ++counters_.stale_cycles;
-      rep.stale = true;
-    } else if (enabled) {
+    if (usable(meas, rep) && enabled) {
       const auto cmd = controller_.step(meas, ref, static_cast<typename Controller::S>(dt_s));
       rep.faults = cmd.faults;
       if (cmd.valid) {
         io_.setpoints(cmd, sp);
-        rep.controlled = all_finite(sp);
-        if (!rep.controlled) {
-          sp.thrust.fill(0.0);
-          rep.nonfinite = true;
-        }
+        check_finite(sp, rep);
       } else {
         ++counters_.refused_steps;
         rep.nonfinite = cmd.faults.has(core::Fault::kMeasurementNonFinite) ||
@@ -84,16 +77,9 @@ class ControlCycle {
     ThrusterSetpoints sp;
     sp.count = output_.thruster_count();
     typename Controller::Measurement meas;
-    if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
-      ++counters_.stale_cycles;
-      rep.stale = true;
-    } else if (enabled) {
+    if (usable(meas, rep) && enabled) {
       io_.open_loop(sp);
-      rep.controlled = all_finite(sp);
-      if (!rep.controlled) {
-        sp.thrust.fill(0.0);
-        rep.nonfinite = true;
-      }
+      check_finite(sp, rep);
     }
     write(sp, rep);
     return rep;
@@ -134,6 +120,25 @@ class ControlCycle {
       age_cycles_ = 0;
     } else if (age_cycles_ < UINT32_MAX) {
       ++age_cycles_;
+    }
+  }
+
+  /// A fresh, complete sample for the controller; else counted and reported stale.
+  bool usable(typename Controller::Measurement& meas, CycleReport& rep) {
+    if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
+      ++counters_.stale_cycles;
+      rep.stale = true;
+      return false;
+    }
+    return true;
+  }
+
+  /// Setpoints to be written are finite, or all zero and reported non-finite.
+  static void check_finite(ThrusterSetpoints& sp, CycleReport& rep) {
+    rep.controlled = all_finite(sp);
+    if (!rep.controlled) {
+      sp.thrust.fill(0.0);
+      rep.nonfinite = true;
     }
   }
 
