@@ -149,7 +149,12 @@ void FirmwareApp::cycle(std::int64_t now_ns, double dt_s, bool overran, std::int
   }
 
   const StickInput sticks = lf.neutral_sticks ? StickInput{} : normalize_sticks(sticks_);
-  const PilotModes::Output out = modes_.update(sticks, pose(), deliverable_, params_, dt_s);
+  PilotModes::YawReferenceState yr;
+  yr.valid = ctrl_.controlled(5);
+  yr.psi_d_rad = ctrl_.x_d()(5);
+  yr.psi_dot_d_rad_s = ctrl_.xdot_d()(5);
+  yr.omega0_rad_s = ctrl_.config().omega0_rad_s(5);
+  const PilotModes::Output out = modes_.update(sticks, pose(), deliverable_, params_, dt_s, yr);
   ref_.r = out.r;
   io_.set_feedforward(armed() ? out.feedforward : PilotModes::Vec6::Zero());
 

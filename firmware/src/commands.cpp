@@ -5,6 +5,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -235,10 +236,14 @@ int CommandServer::next_line(Client& c, char* out, std::size_t cap, std::size_t&
 
 void CommandServer::send_reply(Client& c, const char* text) {
   if (c.fd < 0) return;
-  char buf[1100];
-  const int n = std::snprintf(buf, sizeof buf, "%s\n", text);
-  if (n <= 0) return;
-  if (::send(c.fd, buf, static_cast<std::size_t>(n), MSG_NOSIGNAL | MSG_DONTWAIT) < 0 && errno != EAGAIN) drop(c);
+  // The reply line and its newline; a text longer than the line is cut, and the newline is
+  // always there (snprintf returns the length it wanted, not what it wrote).
+  char buf[sizeof reply_ + 1];
+  const int w = std::snprintf(buf, sizeof buf - 1, "%s", text);
+  if (w < 0) return;
+  std::size_t n = std::min(static_cast<std::size_t>(w), sizeof buf - 2);
+  buf[n++] = '\n';
+  if (::send(c.fd, buf, n, MSG_NOSIGNAL | MSG_DONTWAIT) < 0 && errno != EAGAIN) drop(c);
 }
 
 void CommandServer::drop(Client& c) {

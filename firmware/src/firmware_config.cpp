@@ -108,7 +108,7 @@ void read_mavlink(rov::config::TomlReader& r, const toml::table& t, MavlinkConfi
   m.compid = static_cast<int>(r.integer(t, p, "compid", m.compid, 1, 255));
   m.gcs_sysid = static_cast<int>(r.integer(t, p, "gcs_sysid", m.gcs_sysid, 1, 255));
   if (r.ok() && m.gcs_sysid == m.sysid) r.fail(t.get("gcs_sysid"), "mavlink.gcs_sysid", "must differ from sysid");
-  m.rx_budget = static_cast<int>(r.integer(t, p, "rx_budget", m.rx_budget, 1, 64));
+  m.rx_budget = static_cast<int>(r.integer(t, p, "rx_budget", m.rx_budget, 1, 1024));
 }
 
 }  // namespace

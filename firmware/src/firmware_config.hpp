@@ -22,7 +22,7 @@ struct MavlinkConfig {
   int sysid = 1;                 ///< our MAVLink system id (MAV_SYSTEM_ID)
   int compid = 1;                ///< our component id (MAV_COMP_ID_AUTOPILOT1)
   int gcs_sysid = 255;           ///< the only system obeyed (SYSID_MYGCS)
-  int rx_budget = 32;            ///< datagrams taken per cycle; the rest wait in the kernel
+  int rx_budget = 256;           ///< datagrams taken per cycle; the rest wait in the kernel
 };
 
 struct FirmwareConfig {

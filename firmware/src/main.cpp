@@ -5,6 +5,7 @@
 // SIGINT/SIGTERM: a zero command goes out, the telemetry log is drained, clean exit.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -91,7 +92,7 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   uc.bind_address = cfg.mavlink.bind.c_str();
   uc.port = static_cast<std::uint16_t>(cfg.mavlink.port);
   uc.topside = cfg.mavlink.topside.c_str();
-  uc.rx_budget = static_cast<std::size_t>(cfg.mavlink.rx_budget);
+  uc.rx_budget = std::min<std::size_t>(static_cast<std::size_t>(cfg.mavlink.rx_budget), hal::linux_udp::kMaxRxBudget);
   hal::linux_udp::UdpLink udp(uc);
   if (cfg.mavlink.enabled && udp.open() != hal::Status::kOk) {
     std::fprintf(stderr, "rov_firmware: mavlink: %s\n", udp.error_text());

@@ -231,11 +231,19 @@ void OperatorLink::say(Severity sev, const char* a, const char* b) {
 
 void OperatorLink::service(std::int64_t now_ns) {
   begin_call(now_ns);
-  const std::size_t n = transport_.receive_batch();
-  for (std::size_t i = 0; i < n; ++i) {
-    const rov::mavlink::Datagram& d = transport_.datagram(i);
-    from_ = &d.from;
-    rx_.feed(d.data, d.len, *this);
+  // Batches until the kernel queue is empty or this cycle's budget ([mavlink] rx_budget,
+  // rounded up to whole batches) is spent: a flood is drained at up to rx_budget x 50
+  // datagrams/s, so the ground station's own packets are not lost behind it in the queue.
+  auto left = static_cast<std::size_t>(cfg_.rx_budget > 0 ? cfg_.rx_budget : 1);
+  while (left > 0) {
+    const std::size_t n = transport_.receive_batch();
+    for (std::size_t i = 0; i < n; ++i) {
+      const rov::mavlink::Datagram& d = transport_.datagram(i);
+      from_ = &d.from;
+      rx_.feed(d.data, d.len, *this);
+    }
+    if (n == 0 || n >= left) break;
+    left -= n;
   }
   from_ = nullptr;
   flush();

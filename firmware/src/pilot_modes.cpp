@@ -70,15 +70,21 @@ OpReply PilotModes::can_enter(FlightMode m) {
   return {OpResult::kUnsupported, "unknown mode"};
 }
 
+PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, const Vec6& deliverable,
+                                      const OperatorParams& p, double dt_s) {
+  return update(in, eta, deliverable, p, dt_s, YawReferenceState{});
+}
+
 void PilotModes::enter(FlightMode m, const Vec6& eta) {
   mode_ = m;
+  yaw_stick_ = false;
   r_ = eta;
   r_(3) = 0.0;  // level
   r_(4) = 0.0;
 }
 
 PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, const Vec6& deliverable,
-                                      const OperatorParams& p, double dt_s) {
+                                      const OperatorParams& p, double dt_s, const YawReferenceState& yaw_ref) {
   Output out;
   const double scale = std::clamp(p.pilot_gain, 0.0, 1.0) * std::clamp(p.pilot_wrench_fraction, 0.0, 1.0);
   out.feedforward(0) = in.surge * scale * deliverable(0);
@@ -100,7 +106,13 @@ PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, con
   r_(2) = eta(2);
   r_(3) = 0.0;
   r_(4) = 0.0;
-  if (std::isfinite(dt_s) && dt_s > 0.0 && in.yaw != 0.0 && std::isfinite(eta(5))) {
+  const bool stick = in.yaw != 0.0;
+  if (!stick && yaw_stick_ && yaw_ref.valid && yaw_ref.omega0_rad_s > 0.0) {
+    const double stop = yaw_ref.psi_d_rad + yaw_ref.psi_dot_d_rad_s / yaw_ref.omega0_rad_s;
+    if (std::isfinite(stop)) r_(5) = stop;
+  }
+  yaw_stick_ = stick;
+  if (std::isfinite(dt_s) && dt_s > 0.0 && stick && std::isfinite(eta(5))) {
     const double rate = in.yaw * std::clamp(p.pilot_gain, 0.0, 1.0) * p.max_yaw_rate_deg_s * kDegToRad;
     const double next = r_(5) + rate * dt_s;
     // The stick may not push the reference further than kMaxYawLeadRad ahead of the

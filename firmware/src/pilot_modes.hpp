@@ -12,7 +12,12 @@
 //                (max_yaw_rate_deg_s at full stick and gain 1): the heading reference
 //                integrates it and stays where it is when the stick is released; it never
 //                leads the measured heading by more than kMaxYawLeadRad (a vehicle held
-//                against a wall does not wind up a turn it cannot make). Forward, lateral
+//                against a wall does not wind up a turn it cannot make). When the stick is
+//                released the reference is put where the controller's reference model
+//                (psi_d, psi_d', omega_0) comes to rest without overshoot, psi_d +
+//                psi_d'/omega_0, instead of leaving it where the integration had run ahead
+//                (about 2 psi_d'/omega_0 ahead of psi_d): the turn stops as soon as it can.
+//                Forward, lateral
 //                and vertical sticks -> open-loop force as in MANUAL, added to the
 //                controller's command before allocation (and seen by RMA). The heading
 //                reference may also be set directly (`heading DEG` on the command socket).
@@ -86,9 +91,20 @@ class PilotModes {
   /// Sets the heading reference directly [rad] (continuous; STABILIZE).
   void set_heading(double psi_rad) { r_(5) = psi_rad; }
 
+  /// The controller's yaw reference-model state, for the stop at stick release.
+  struct YawReferenceState {
+    bool valid = false;
+    double psi_d_rad = 0.0;        ///< x_d(5) [rad]
+    double psi_dot_d_rad_s = 0.0;  ///< x_d'(5) [rad/s]
+    double omega0_rad_s = 1.0;     ///< the yaw reference model's omega_0 [rad/s]
+  };
+
   /// One cycle. deliverable: per-DOF wrench the thrusters can produce (ThrusterAllocator::
   /// deliverable()) [N, N m]; eta: current pose, heading continuous; dt_s: this cycle's
   /// period (a non-finite or non-positive dt integrates nothing).
+  Output update(const StickInput& in, const Vec6& eta, const Vec6& deliverable, const OperatorParams& p, double dt_s,
+                const YawReferenceState& yaw_ref);
+  /// The same without the reference-model state (no stop at release).
   Output update(const StickInput& in, const Vec6& eta, const Vec6& deliverable, const OperatorParams& p, double dt_s);
 
   [[nodiscard]] FlightMode mode() const { return mode_; }
@@ -97,6 +113,7 @@ class PilotModes {
  private:
   FlightMode mode_ = FlightMode::kStabilize;
   Vec6 r_ = Vec6::Zero();
+  bool yaw_stick_ = false;  ///< the yaw stick was deflected in the last update
 };
 
 }  // namespace rov::fw

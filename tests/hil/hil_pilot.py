@@ -46,7 +46,6 @@ import hil_vcan  # noqa: E402  (Run: rov_sim hil + rov_firmware in the VM)
 import rovtest  # noqa: E402
 from rovtest import check  # noqa: E402
 
-PORT = 14550
 RATE_DEG_S = 0.8 * 0.5 * 45.0  # r = 800, JS_GAIN_DEFAULT 0.5, PILOT_YAW_RATE 45 deg/s (the firmware's defaults)
 FS_PILOT_TIMEOUT = 3.0
 
@@ -111,12 +110,13 @@ def main():
     ap.add_argument("--workdir", required=True)
     a = ap.parse_args()
     rovtest.skip_without_vcan()
+    port = rovtest.free_udp_port()  # not the default 14550: a leftover process there must not break this
     out = os.path.join(a.workdir, "pilot")
     for old in ("hil_pilot_pilot.csv", "hil_pilot_pilot_rx.csv"):
         if os.path.exists(os.path.join(out, old)):
             os.remove(os.path.join(out, old))
-    run = hil_vcan.Run(a, out, operator=True, dump=False, sim_args=["--mavlink", f"127.0.0.1:{PORT}"],
-                       fw_cfg=f'[mavlink]\nbind = "127.0.0.1"\nport = {PORT}\n')
+    run = hil_vcan.Run(a, out, operator=True, dump=False, sim_args=["--mavlink", f"127.0.0.1:{port}"],
+                       fw_cfg=f'[mavlink]\nbind = "127.0.0.1"\nport = {port}\n')
     dur = run.duration()
     check(run.wait_armed(), "the simulator armed the firmware through its command socket")
     rc_sim, rc_fw, _ = run.stop(sim_timeout=dur + 60)

@@ -156,6 +156,13 @@ class Mru:
                 self.p.wait()
 
 
+def die_with_parent():
+    """preexec_fn: the child gets SIGTERM when this test process dies (a ctest timeout kills the test
+    script with SIGKILL; a firmware left running would keep vcan0 and its UDP port busy)."""
+    import ctypes
+    ctypes.CDLL(None).prctl(1, 15)  # PR_SET_PDEATHSIG, SIGTERM
+
+
 CONTROLLER = """[controller]
 dofs = ["roll", "pitch", "yaw"]
 omega0_rad_s = [0.3, 0.3, 0.4, 2.0, 2.0, 1.0]
@@ -206,12 +213,13 @@ protocol = "psxn"
 """ + CONTROLLER + extra)
         cmd = [python, esc_node, "--iface", "vcan0", "--node-id", "30", "--duration", str(esc_duration),
                "--rate", "10"]
-        self.esc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
+        self.esc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=die_with_parent)
         line = self.esc.stdout.readline()
         if not line.startswith("ESC_NODE_READY"):
             raise RuntimeError(f"esc node did not start: {line!r}")
         self.err = []
-        self.fw = subprocess.Popen([firmware, "--config", self.cfg], stderr=subprocess.PIPE, text=True)
+        self.fw = subprocess.Popen([firmware, "--config", self.cfg], stderr=subprocess.PIPE, text=True,
+                                   preexec_fn=die_with_parent)
         threading.Thread(target=self._read_err, daemon=True).start()
 
     def _read_err(self):
@@ -268,6 +276,16 @@ def python_can_raw_commands(iface="vcan0"):
     # 29-bit id: priority(5) | dtid(16) | service(1)=0 | source node(7); filter on dtid and node
     return can.Bus(interface="socketcan", channel=iface,
                    can_filters=[{"can_id": (1030 << 8) | 10, "can_mask": 0x00FFFF7F, "extended": True}])
+
+
+def free_udp_port(host="127.0.0.1"):
+    """A UDP port nobody uses on `host` right now (the kernel's pick; tests use it at once), so a
+    leftover process on the default 14550 cannot break a test."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind((host, 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
 
 
 def vcan_present():

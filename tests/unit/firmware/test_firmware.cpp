@@ -2,6 +2,8 @@
 // arming, operator commands, telemetry, configuration errors.
 #include <gtest/gtest.h>
 
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -79,6 +81,37 @@ TEST(PeriodicScheduler, OverrunBeyond120PercentIsCountedAndMissedPeriodsSkipped)
   s.end_cycle(w3);
   const auto w4 = s.wait();
   EXPECT_EQ(w4 - w3, kPeriod) << "back to one cycle per period";
+}
+
+TEST(CommandServer, ALongReplyIsCutAndStillEndsWithANewline) {
+  const std::string path = "/tmp/rov_cmd_test_" + std::to_string(::getpid()) + ".sock";
+  rov::fw::CommandServer server;
+  ASSERT_EQ(server.open(path), "");
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+  ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::send(fd, "status\n", 7, 0), 7);
+  std::string got;
+  for (int k = 0; k < 200 && got.find('\n') == std::string::npos; ++k) {
+    server.service([](const rov::fw::Command&, char* reply, std::size_t n) {
+      std::memset(reply, 'x', n - 1);  // the whole reply buffer: longer than any line
+      reply[n - 1] = '\0';
+    });
+    char buf[4096];
+    const ssize_t r = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (r > 0) got.append(buf, static_cast<std::size_t>(r));
+    ::usleep(1000);
+  }
+  ::close(fd);
+  server.close();
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back(), '\n');
+  EXPECT_EQ(got.find('\0'), std::string::npos) << "no bytes from beyond the reply";
+  EXPECT_EQ(got.size(), got.find('\n') + 1) << "one line";
+  EXPECT_GE(got.size(), 2000U);
 }
 
 TEST(LatencyHistogram, Percentiles) {

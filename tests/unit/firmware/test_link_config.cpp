@@ -26,7 +26,7 @@ TEST(LinkConfig, ShippedValues) {
   EXPECT_EQ(cfg.mavlink.sysid, 1);
   EXPECT_EQ(cfg.mavlink.compid, 1);
   EXPECT_EQ(cfg.mavlink.gcs_sysid, 255);
-  EXPECT_EQ(cfg.mavlink.rx_budget, 32);
+  EXPECT_EQ(cfg.mavlink.rx_budget, 256);
   const rov::fw::OperatorParams d;
   EXPECT_EQ(cfg.initial_mode, rov::fw::FlightMode::kStabilize);
   EXPECT_DOUBLE_EQ(cfg.pilot.pilot_gain, d.pilot_gain);
@@ -116,7 +116,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"topside = \"\"", "topside = \"192.168.2.1\"", "mavlink.topside", "IP:PORT"},
         Bad{"topside = \"\"", "topside = \"192.168.2.1:0\"", "mavlink.topside", "IP:PORT"},
         Bad{"gcs_sysid = 255", "gcs_sysid = 1", "mavlink.gcs_sysid", "differ"},
-        Bad{"rx_budget = 32", "rx_budget = 1000", "mavlink.rx_budget", "out of range"},
-        Bad{"rx_budget = 32", "rx_budgets = 32", "mavlink.rx_budgets", "unknown key"}));
+        Bad{"rx_budget = 256", "rx_budget = 1025", "mavlink.rx_budget", "out of range"},
+        Bad{"rx_budget = 256", "rx_budgets = 32", "mavlink.rx_budgets", "unknown key"}));
 
 }  // namespace

@@ -2,6 +2,7 @@
 // link_failsafe.*), and the per-DOF deliverable wrench of the allocation they scale by.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -162,6 +163,48 @@ TEST(PilotModes, YawStickCannotLeadAStuckVehicleByMoreThan45Degrees) {
   in.yaw = -1.0;
   m.update(in, eta, Vec6::Zero(), p, 0.02);
   EXPECT_NEAR(m.reference()(5), 3.0 - 90.0 * kPi / 180.0 * 0.02, 1e-12) << "turning back is always allowed";
+}
+
+TEST(PilotModes, ReleasedYawStickStopsTheTurnWhereTheReferenceModelComesToRest) {
+  PilotModes m;
+  Vec6 eta = Vec6::Zero();
+  m.enter(FlightMode::kStabilize, eta);
+  OperatorParams p;
+  p.pilot_gain = 1.0;
+  p.max_yaw_rate_deg_s = 20.0;
+  rov::fw::StickInput in;
+  in.yaw = 1.0;
+  PilotModes::YawReferenceState yr;
+  yr.valid = true;
+  yr.psi_d_rad = 0.2;
+  yr.psi_dot_d_rad_s = 0.3;
+  yr.omega0_rad_s = 1.0;
+  for (int k = 0; k < 25; ++k) m.update(in, eta, Vec6::Zero(), p, 0.02, yr);
+  const double ran_ahead = m.reference()(5);
+  EXPECT_GT(ran_ahead, 0.0);
+  in.yaw = 0.0;
+  m.update(in, eta, Vec6::Zero(), p, 0.02, yr);
+  EXPECT_DOUBLE_EQ(m.reference()(5), 0.2 + 0.3 / 1.0) << "psi_d + psi_d'/omega_0";
+  yr.psi_d_rad = 0.4;  // later cycles with the stick released change nothing
+  m.update(in, eta, Vec6::Zero(), p, 0.02, yr);
+  EXPECT_DOUBLE_EQ(m.reference()(5), 0.5);
+}
+
+// Critically damped reference model from (psi_d, psi_d') with r = psi_d + psi_d'/omega_0: no
+// overshoot of r (the closed form (A + B t) e^{-omega t} with B = 0).
+TEST(PilotModes, TheReleaseStopDoesNotOvershoot) {
+  const double w = 1.0, v0 = 0.3;
+  double x = 0.0, xd = v0;
+  const double r = x + v0 / w;
+  double maxx = x;
+  for (int k = 0; k < 20000; ++k) {  // 20 s, semi-implicit Euler at 1 ms
+    const double acc = w * w * (r - x) - 2.0 * w * xd;
+    xd += acc * 1e-3;
+    x += xd * 1e-3;
+    maxx = std::max(maxx, x);
+  }
+  EXPECT_LE(maxx, r + 1e-4);
+  EXPECT_NEAR(x, r, 1e-6);
 }
 
 // --- Link failsafes ---------------------------------------------------------------------

@@ -205,6 +205,26 @@ TEST(OperatorLink, ModeChangeByCommandAndBySetMode) {
   EXPECT_EQ(texts_of(sent), std::vector<std::string>{"Mode ALT_HOLD needs depth"});
 }
 
+TEST(OperatorLink, DrainsBatchesUpToTheCycleBudget) {
+  rov::fw::MavlinkConfig cfg;
+  cfg.rx_budget = 10;
+  fake::Port port;
+  port.st = fake::sample_state();
+  fake::Transport tr;
+  tr.budget = 4;  // the socket's batch
+  rov::fw::OperatorLink link{cfg, port, tr, "1.2.3", "abcdef0123"};
+  mavtest::Packer gcs;
+  for (int i = 0; i < 20; ++i) tr.inbox.push_back(gcs.heartbeat());
+  link.service(1'000'000'000);
+  // 4 + 4 + 4: the third batch reaches the budget of 10 (rounded up to whole batches).
+  EXPECT_EQ(port.heartbeats, 12);
+  EXPECT_EQ(tr.inbox.size(), 8U) << "the rest waits for the next cycle";
+  link.service(1'020'000'000);
+  EXPECT_EQ(port.heartbeats, 20);
+  link.service(1'040'000'000);  // empty queue: one empty batch, nothing else
+  EXPECT_EQ(port.heartbeats, 20);
+}
+
 TEST(OperatorLink, UnknownCommandIsUnsupported) {
   Rig r;
   r.deliver(r.gcs.heartbeat());

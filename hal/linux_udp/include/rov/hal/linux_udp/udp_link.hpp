@@ -1,9 +1,12 @@
 // The operator link's UDP socket (Linux): socket(AF_INET or AF_INET6, SOCK_DGRAM | SOCK_NONBLOCK
 // | SOCK_CLOEXEC), bound to the configured address and port (BlueOS's "GCS Server Link" is
-// 0.0.0.0:14550). Each cycle receive_batch() takes at most `rx_budget` datagrams with one
-// recvmmsg(MSG_DONTWAIT) call; what is left stays in the kernel queue for the next cycle, so a
-// flood costs one bounded call per cycle and never stalls the loop (the kernel drops what
-// overflows the modest SO_RCVBUF, counted through SO_RXQ_OVFL). sendto(MSG_DONTWAIT) never
+// 0.0.0.0:14550). receive_batch() takes at most `rx_budget` (<= kMaxRxBudget) datagrams with one
+// recvmmsg(MSG_DONTWAIT) call; the operator link calls it a bounded number of times a cycle
+// ([mavlink] rx_budget datagrams in all), what is left stays in the kernel queue for the next
+// cycle, so a flood costs a bounded amount of work per cycle and never stalls the loop (the
+// kernel drops what overflows SO_RCVBUF, counted through SO_RXQ_OVFL). SO_RCVBUF is asked
+// large (1 MiB, capped by net.core.rmem_max) so that a flood is drained rather than dropped
+// in front of the ground station's own packets. sendto(MSG_DONTWAIT) never
 // blocks: EAGAIN/ENOBUFS are counted and the datagram dropped.
 //
 // Where replies and streams go: the fixed `topside` endpoint when configured ("IP:PORT", e.g.
@@ -29,7 +32,7 @@ struct UdpLinkConfig {
   std::uint16_t port = 14550;
   const char* topside = "";    ///< "" or "IPv4:PORT" / "[IPv6]:PORT": fixed destination
   std::size_t rx_budget = 32;  ///< datagrams per receive_batch(), 1..kMaxRxBudget
-  int rcvbuf_bytes = 65536;    ///< SO_RCVBUF asked (the kernel doubles it)
+  int rcvbuf_bytes = 1 << 20;  ///< SO_RCVBUF asked (the kernel caps it at rmem_max, then doubles it)
 };
 
 struct UdpCounters {
