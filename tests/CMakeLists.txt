@@ -1,7 +1,22 @@
 # Test tiers (ctest labels): unit (core, parsers), sitl (closed-loop scenarios),
 # vcan (real SocketCAN), hil (firmware binary against the simulator).
-find_package(GTest REQUIRED)
+#
+# GoogleTest and Google Benchmark are optional: without them for the target (e.g. a cross
+# configure with no libgtest-dev:<arch> / libbenchmark-dev:<arch>) the tests or the
+# benchmarks switch off with one status line and the rest of the project configures.
+find_package(GTest QUIET)
+if(NOT GTest_FOUND)
+  message(STATUS "Tests off: no GoogleTest for ${CMAKE_SYSTEM_PROCESSOR} (libgtest-dev for the target)")
+  return()
+endif()
 include(GoogleTest)
+if(ROV_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)  # benchmark::benchmark, seen by tests/bench and tests/unit
+  if(NOT benchmark_FOUND)
+    message(STATUS "Benchmarks off: no Google Benchmark for ${CMAKE_SYSTEM_PROCESSOR} (libbenchmark-dev for the target)")
+    set(ROV_BUILD_BENCHMARKS OFF)  # this directory and its subdirectories
+  endif()
+endif()
 
 # rov_add_gtest(<name> LABEL <label> SOURCES <src...> [LIBS <lib...>])
 # Each executable also joins the target rov_tests_<label>, which builds only that tier's

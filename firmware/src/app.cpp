@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -236,6 +237,9 @@ void FirmwareApp::fill_state(std::int64_t now_ns) {
   }
   v.net_weight_hat_n = th(rov::config::SixDofModel::kNetWeight);
   v.adapting = last_.controlled && modes_.mode() != FlightMode::kManual;
+  // MRU samples dropped for a required field not valid (saturating).
+  const std::uint64_t unusable = cycle_.counters().unusable_samples;
+  v.mru_bad_frames = unusable > UINT32_MAX ? UINT32_MAX : static_cast<std::uint32_t>(unusable);
   v.loop_overruns = sup_.overruns();
   v.motor_test_active = motor_test_.active(now_ns);
 }
@@ -387,12 +391,14 @@ void FirmwareApp::command(const Command& c, std::int64_t now_ns, char* reply, st
       int used = std::snprintf(
           reply, n,
           "status state=%s alarms=%s latched=%s failed=0x%02x heading_deg=%.2f heading_ref_deg=%.2f roll_deg=%.2f "
-          "pitch_deg=%.2f yaw_rate_deg_s=%.2f stale_cycles=%llu refused=%llu mode=%s gain=%.2f pilot=%s "
+          "pitch_deg=%.2f yaw_rate_deg_s=%.2f stale_cycles=%llu mru_unusable=%llu refused=%llu mode=%s gain=%.2f "
+          "pilot=%s "
           "link_failsafe_gcs=%s statustext_dropped=%llu motor_test=%s%s%s",
           sup_.state() == ArmState::kArmed ? "armed" : "disarmed", alarm_names(sup_.active(), active, sizeof active),
           alarm_names(sup_.latched(), latched, sizeof latched), sup_.failed_mask(), io_.heading_rad() * kDeg,
           ref_.r(5) * kDeg, smp.eta[3] * kDeg, smp.eta[4] * kDeg, smp.nu[5] * kDeg,
           static_cast<unsigned long long>(cycle_.counters().stale_cycles),
+          static_cast<unsigned long long>(cycle_.counters().unusable_samples),
           static_cast<unsigned long long>(cycle_.counters().refused_steps), to_string(modes_.mode()),
           params_.pilot_gain, link_fs_.pilot_lost() ? "lost" : "ok", link_fs_.gcs_lost() ? "lost" : "ok",
           static_cast<unsigned long long>(texts_dropped_), motor_test_.active(now_ns) ? "on" : "off",

@@ -152,7 +152,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
           "cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
           "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu can_eagain=%llu "
           "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu mru_frames_ok=%llu "
-          "mru_checksum_errors=%llu mru_malformed=%llu mru_garbage_bytes=%llu mru_out_of_range=%llu",
+          "mru_checksum_errors=%llu mru_malformed=%llu mru_garbage_bytes=%llu mru_out_of_range=%llu "
+          "mru_bad_fields=%llu",
           static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
           static_cast<unsigned long long>(st.missed_periods), static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
           static_cast<long long>(st.wake.percentile_ns(0.99) / 1000), static_cast<long long>(st.wake.max_ns() / 1000),
@@ -168,7 +169,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
           static_cast<unsigned long long>(mru.parser_counters().malformed + mru.parser_counters().truncated +
                                           mru.parser_counters().too_long),
           static_cast<unsigned long long>(mru.parser_counters().garbage_bytes),
-          static_cast<unsigned long long>(mru.parser_counters().out_of_range));
+          static_cast<unsigned long long>(mru.parser_counters().out_of_range),
+          static_cast<unsigned long long>(mru.parser_counters().bad_fields));
       if (cfg.mavlink.enabled) {
         const std::size_t used = std::strlen(extra);
         if (used + 2 < sizeof extra) {

@@ -135,7 +135,7 @@ struct VehicleState {
   std::array<double, 6> damping_hat{};  ///< D^_ii (linear) [kg/s] or [kg m^2/s]
   double net_weight_hat_n = 0.0;        ///< (W - B)^ [N]
   bool adapting = false;                ///< the controller steps (false in MANUAL / disarmed)
-  // MRU parser drops (SYS_STATUS errors_count*).
+  // MRU samples dropped because a required field was not valid (SYS_STATUS errors_count1).
   std::uint32_t mru_bad_frames = 0;
   std::uint64_t loop_overruns = 0;
   double loop_load_pct = 0.0;  ///< work time / period of the last second [%]

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "atomic_file.hpp"
+#include "csv_writer.hpp"
 #include "esc_bus.hpp"
 #include "mru_out.hpp"
 #include "rov/config/six_dof.hpp"
@@ -544,10 +545,10 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
     if (err.empty()) {
       AtomicFile f(base + "_mru.csv");
       if (f.ok()) {
-        std::fprintf(f.get(), "mono_ns,real_ns,state\n");
-        for (const auto& m : mru_log)
-          std::fprintf(f.get(), "%lld,%lld,%d\n", static_cast<long long>(m.mono_ns), static_cast<long long>(m.real_ns),
-                       m.state);
+        CsvWriter w(f.get());
+        w.text("mono_ns,real_ns,state").end_row();
+        for (const auto& m : mru_log) w.num(m.mono_ns).num(m.real_ns).num(m.state).end_row();
+        (void)w.flush();  // a short write stays in ferror(), which commit() reports
         err = f.commit();
       } else {
         err = f.error();
@@ -556,10 +557,11 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
     if (err.empty()) {
       AtomicFile f(base + "_cmd.csv");
       if (f.ok()) {
-        std::fprintf(f.get(), "mono_ns,real_ns,all_zero,count\n");
+        CsvWriter w(f.get());
+        w.text("mono_ns,real_ns,all_zero,count").end_row();
         for (const auto& m : cmd_log)
-          std::fprintf(f.get(), "%lld,%lld,%d,%d\n", static_cast<long long>(m.mono_ns),
-                       static_cast<long long>(m.mono_ns + real_offset), m.all_zero, m.count);
+          w.num(m.mono_ns).num(m.mono_ns + real_offset).num(m.all_zero).num(m.count).end_row();
+        (void)w.flush();  // a short write stays in ferror(), which commit() reports
         err = f.commit();
       } else {
         err = f.error();

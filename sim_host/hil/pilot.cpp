@@ -19,6 +19,7 @@
 #include <ctime>
 
 #include "atomic_file.hpp"
+#include "csv_writer.hpp"
 #include "rov/config/toml_reader.hpp"
 
 namespace rov::sim::hil {
@@ -445,23 +446,25 @@ std::string Pilot::write_logs(const std::string& base) const {
   {
     AtomicFile f(base + "_pilot.csv");
     if (!f.ok()) return f.error();
-    std::fprintf(f.get(), "mono_ns,real_ns,t,msg,x,y,z,r,buttons,command,param1,param2,len\n");
+    CsvWriter out(f.get());
+    out.text("mono_ns,real_ns,t,msg,x,y,z,r,buttons,command,param1,param2,len").end_row();
     for (const auto& w : tx_) {
-      std::fprintf(f.get(), "%lld,%lld,%.6f,%s,%d,%d,%d,%d,%u,%u,%g,%g,%u\n", static_cast<long long>(w.mono_ns),
-                   static_cast<long long>(w.mono_ns + real_offset_), w.t, msg_name(w.d.kind), w.d.in.x, w.d.in.y,
-                   w.d.in.z, w.d.in.r, static_cast<unsigned>(w.d.in.buttons), static_cast<unsigned>(w.d.command),
-                   static_cast<double>(w.d.param1), static_cast<double>(w.d.param2), static_cast<unsigned>(w.len));
+      out.num(w.mono_ns).num(w.mono_ns + real_offset_).num(w.t).field(msg_name(w.d.kind));
+      out.num(w.d.in.x).num(w.d.in.y).num(w.d.in.z).num(w.d.in.r).num(w.d.in.buttons).num(w.d.command);
+      out.num(w.d.param1).num(w.d.param2).num(w.len).end_row();
     }
+    (void)out.flush();  // a short write stays in ferror(), which commit() reports
     if (auto e = f.commit(); !e.empty()) return e;
   }
   AtomicFile f(base + "_pilot_rx.csv");
   if (!f.ok()) return f.error();
-  std::fprintf(f.get(), "mono_ns,real_ns,t,sysid,compid,msg,a,b,c,text\n");
+  CsvWriter out(f.get());
+  out.text("mono_ns,real_ns,t,sysid,compid,msg,a,b,c,text").end_row();
   for (const auto& w : rx_) {
-    std::fprintf(f.get(), "%lld,%lld,%.6f,%u,%u,%s,%.9g,%.9g,%.9g,%s\n", static_cast<long long>(w.mono_ns),
-                 static_cast<long long>(w.mono_ns + real_offset_), w.t, static_cast<unsigned>(w.sysid),
-                 static_cast<unsigned>(w.compid), rx_name(w.msgid), w.a, w.b, w.c, quoted(w.text).c_str());
+    out.num(w.mono_ns).num(w.mono_ns + real_offset_).num(w.t).num(w.sysid).num(w.compid).field(rx_name(w.msgid));
+    out.num(w.a).num(w.b).num(w.c).field(quoted(w.text)).end_row();
   }
+  (void)out.flush();  // a short write stays in ferror(), which commit() reports
   return f.commit();
 }
 

@@ -15,11 +15,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "atomic_file.hpp"
+#include "csv_writer.hpp"
 #include "hil_main.hpp"
 #include "nyquist.hpp"
 #include "paper.hpp"
@@ -167,31 +169,44 @@ std::string run_plot(const std::string& script, const std::vector<std::string>& 
 int run_paper(const Options& o) {
   std::printf("%-4s %-48s %9s %9s %12s %10s %12s\n", "case", "description", "m_hat", "d_hat", "rms_err[deg]",
               "saturated", "max|tau_c|");
+  // Each case's CSV is written on a second thread while the next case is simulated (the
+  // formatting costs about as much as the simulation); its plot follows once it is written.
+  std::future<std::string> writing;
+  std::string written_base, written_title;
+  auto finish_previous = [&]() {
+    if (!writing.valid()) return true;
+    if (auto err = writing.get(); !err.empty()) {
+      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+      return false;
+    }
+    if (o.plot) {
+      if (auto err = run_plot("plot_case.py", {written_base + ".csv", written_base + ".png", written_title});
+          !err.empty()) {
+        std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
+        return false;
+      }
+    }
+    return true;
+  };
   for (const auto& c : rov::sim::paper_cases()) {
     if (o.case_number && *o.case_number != c.number) continue;
-    const auto res = rov::sim::run_paper_case(c, o.settings);
+    auto res = rov::sim::run_paper_case(c, o.settings);
+    if (!finish_previous()) return 1;
     if (res.rows.empty()) {
       std::fprintf(stderr, "rov_sim: case %d: invalid controller settings\n", c.number);
-      return 1;
-    }
-    const std::string base = o.out_dir + "/case" + std::to_string(c.number);
-    if (auto err = rov::sim::write_case_csv(base + ".csv", res.rows); !err.empty()) {
-      std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
       return 1;
     }
     const auto& s = res.summary;
     std::printf("%-4s %-48s %9.2f %9.2f %12.3f %9.1f%% %12.1f\n", c.roman, c.title, s.m_hat_final, s.d_hat_final,
                 s.rms_error_rad * 180.0 / M_PI, 100.0 * s.saturated_share, s.max_abs_tau_c);
     std::fflush(stdout);
-    if (o.plot) {
-      const std::string title = std::string("Case ") + c.roman + ": " + c.title;
-      if (auto err = run_plot("plot_case.py", {base + ".csv", base + ".png", title}); !err.empty()) {
-        std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
-        return 1;
-      }
-    }
+    written_base = o.out_dir + "/case" + std::to_string(c.number);
+    written_title = std::string("Case ") + c.roman + ": " + c.title;
+    writing = std::async(std::launch::async, [path = written_base + ".csv", rows = std::move(res.rows)] {
+      return rov::sim::write_case_csv(path, rows);
+    });
   }
-  return 0;
+  return finish_previous() ? 0 : 1;
 }
 
 int run_scenario(const Options& o, const rov::sim::ScenarioSpec& spec) {
@@ -241,10 +256,10 @@ int run_nyquist(const Options& o) {
       std::fprintf(stderr, "rov_sim: %s\n", f.error().c_str());
       return 1;
     }
-    std::fprintf(f.get(), "t_n,omega,re,im\n");
-    for (const auto& p : pts) {
-      std::fprintf(f.get(), "%.3g,%.9g,%.9g,%.9g\n", p.t_n_s, p.omega_rad_s, p.h.real(), p.h.imag());
-    }
+    rov::sim::CsvWriter w(f.get());
+    w.text("t_n,omega,re,im").end_row();
+    for (const auto& p : pts) w.num(p.t_n_s).num(p.omega_rad_s).num(p.h.real()).num(p.h.imag()).end_row();
+    (void)w.flush();  // a short write stays in ferror(), which commit() reports
     if (auto err = f.commit(); !err.empty()) {
       std::fprintf(stderr, "rov_sim: %s\n", err.c_str());
       return 1;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "atomic_file.hpp"
+#include "csv_writer.hpp"
 #include "rov/core/decoupled_model.hpp"
 #include "rov/core/mrac.hpp"
 #include "rov/hal/control_cycle.hpp"
@@ -107,11 +108,12 @@ CaseResult run_paper_case(const PaperCase& c, const PaperSettings& s) {
 std::string write_case_csv(const std::string& path, const std::vector<CaseRow>& rows) {
   AtomicFile f(path);
   if (!f.ok()) return f.error();
-  std::fprintf(f.get(), "%s\n", kCaseCsvHeader);
+  CsvWriter w(f.get());
+  w.text(kCaseCsvHeader).end_row();
   for (const auto& r : rows) {
-    std::fprintf(f.get(), "%.2f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r.t, r.r, r.psi_d, r.psi, r.tau_c, r.tau,
-                 r.m_hat, r.d_hat, r.f_a);
+    w.num(r.t).num(r.r).num(r.psi_d).num(r.psi).num(r.tau_c).num(r.tau).num(r.m_hat).num(r.d_hat).num(r.f_a).end_row();
   }
+  (void)w.flush();  // a short write stays in ferror(), which commit() reports
   return f.commit();
 }
 

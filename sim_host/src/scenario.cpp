@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "atomic_file.hpp"
+#include "csv_writer.hpp"
 #include "rov/config/toml_reader.hpp"
 #include "rov/core/allocation.hpp"
 #include "rov/core/fossen_regressor.hpp"
@@ -250,14 +251,14 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
 std::string write_scenario_csv(const std::string& path, const ScenarioResult& r) {
   AtomicFile f(path);
   if (!f.ok()) return f.error();
-  for (std::size_t i = 0; i < r.columns.size(); ++i) {
-    std::fprintf(f.get(), "%s%s", i ? "," : "", r.columns[i].c_str());
-  }
-  std::fprintf(f.get(), "\n");
+  CsvWriter w(f.get());
+  for (const auto& c : r.columns) w.field(c);
+  w.end_row();
   for (const auto& row : r.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) std::fprintf(f.get(), i ? ",%.9g" : "%.2f", row[i]);
-    std::fprintf(f.get(), "\n");
+    for (const double v : row) w.num(v);
+    w.end_row();
   }
+  (void)w.flush();  // a short write stays in ferror(), which commit() reports
   return f.commit();
 }
 

@@ -1,5 +1,5 @@
 # Google Benchmark programs (not tests: run them by hand, see README "Performance").
-find_package(benchmark REQUIRED)
+# benchmark::benchmark comes from tests/CMakeLists.txt (this directory is added only when found).
 add_executable(bench_controller bench_controller.cpp)
 target_link_libraries(bench_controller PRIVATE benchmark::benchmark rov_sim_lib rov_warnings)
 target_compile_definitions(bench_controller PRIVATE ROV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")

@@ -14,11 +14,12 @@ One flight (scenario time 0 = the simulator's command-socket arm), to keep the V
              rows (it has no pilot modes), so the reference is the commanded rate x time: here
              integrated from the MANUAL_CONTROLs the pilot actually sent, filtered by that
              model. Checked: RMS(heading - model) <= 1.5 deg over 0-14.5 s (the HIL heading
-             tolerance of hil_vcan.py attitude), the settled heading = commanded rate x time
-             (72 deg) +-2 deg, held within 1.5 deg of the target over 10-11 s. Printed: the
-             yaw rate reached and how far the heading turns on after the release (the model's
-             lag 2 zeta / omega0 x rate = 36 deg; ArduSub holds the heading where the stick is
-             released). Roll and pitch level: <= 1 deg while the sticks are neutral or yaw
+             tolerance of hil_vcan.py attitude); at the release the firmware puts the target
+             where the reference model comes to rest, psi_d + psi_d'/omega0, so the heading
+             turns on at most rate/omega0 (18 deg) + 3 deg after the release instead of the
+             integration's 2 zeta/omega0 x rate = 36 deg lead (ArduSub holds the heading where
+             the stick is released), settles on that target +-2 deg and is held within 1.5 deg
+             of it over 10-11 s. Printed: the yaw rate reached. Roll and pitch level: <= 1 deg while the sticks are neutral or yaw
              only, <= 8 deg under forward stick (measured 5.6-5.7 deg: the MRAC's slow roll/pitch
              reference). Forward stick 0.6 over 11-14.5 s: >= 0.3 m along the heading, heading
              within 2 deg.
@@ -174,6 +175,10 @@ def main():
     dt, x, v, tgt, j, rr, t, model = 0.001, 0.0, 0.0, 0.0, 0, 0, 0.0, []
     while t < 14.6:
         while j < len(sent) and sent[j][0] <= t:
+            if rr != 0 and sent[j][1] == 0:
+                # Stick released: the firmware puts the target where the reference model comes to
+                # rest without overshoot, psi_d + psi_d' / omega0 (pilot_modes.hpp).
+                tgt = x + v / w
             rr = sent[j][1]
             j += 1
         tgt += rr / 1000.0 * 0.5 * 45.0 * dt
@@ -196,8 +201,11 @@ def main():
           "heading held at 0 before the yaw stick (|psi| < 1 deg over 0.3-1 s)")
     check(rms <= 1.5, f"the heading follows the commanded rate through the reference model: RMS {rms:.2f} deg "
           "<= 1.5 deg over 0-14.5 s")
-    check(abs(h_set - RATE_DEG_S * 4.0) <= 2.0, f"settled heading {h_set:.2f} deg = commanded rate x time "
-          f"{RATE_DEG_S * 4:.0f} deg +-2 deg")
+    check(abs(h_set - target) <= 2.0, f"settled heading {h_set:.2f} deg = the model's stop at the release "
+          f"{target:.2f} deg +-2 deg")
+    check(h_set - h_rel <= RATE_DEG_S / w + 3.0, f"...the turn stops: {h_set - h_rel:.1f} deg after the release "
+          f"<= rate / omega0 = {RATE_DEG_S / w:.0f} deg + 3 deg (the target without the stop ran "
+          f"{2 * zeta * RATE_DEG_S / w:.0f} deg ahead)")
     off = max((abs(r["hdg"] - target) for r in hil if 10.0 <= r["t"] <= 11.0), default=99)
     check(off <= 1.5, f"released: the heading settled on the target and is held ({off:.2f} deg from it at most over "
           "10-11 s, <= 1.5 deg)")

@@ -13,6 +13,7 @@ target_include_directories(test_no_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests/sup
 
 rov_add_gtest(test_hal_cycle LABEL unit SOURCES hal/test_control_cycle.cpp LIBS rov_hal)
 rov_add_gtest(test_plant LABEL unit SOURCES sim/test_plant.cpp LIBS rov_plant)
+rov_add_gtest(test_csv_writer LABEL unit SOURCES sim/test_csv_writer.cpp LIBS rov_sim_lib)
 
 rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp config/test_ardusub_signs.cpp
   LIBS rov_sim_lib rov_config)

@@ -24,6 +24,7 @@ class FakeMru final : public rov::hal::MotionSensor {
  public:
   bool silent = false;
   bool nan_heading = false;
+  bool no_roll = false;  ///< the sample's roll is not valid (an MRU telegram with a bad roll field)
   double heading_rad = 0.3;
   std::int64_t t = 0;
   rov::hal::Status read(rov::hal::MotionSample& out) override {
@@ -32,6 +33,7 @@ class FakeMru final : public rov::hal::MotionSensor {
     out.stamp_ns = t;
     out.eta[5] = nan_heading ? std::numeric_limits<double>::quiet_NaN() : heading_rad;
     out.valid_mask = (1U << 3) | (1U << 4) | (1U << 5) | (1U << 9) | (1U << 10) | (1U << 11);
+    if (no_roll) out.valid_mask = static_cast<std::uint16_t>(out.valid_mask & ~(1U << 3));
     return rov::hal::Status::kOk;
   }
 };

@@ -304,6 +304,53 @@ TEST(FirmwareApp, MotionStaleGivesZeroThrustWithinThreePeriods) {
   EXPECT_EQ(r.app->supervisor().latched() & rov::fw::kAlarmMotionStale, 0U);
 }
 
+TEST(FirmwareApp, OneSampleWithoutRollAmongGoodOnesIsDroppedAndCounted) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  ASSERT_EQ(r.cmd("arm"), "ok armed");
+  r.cmd("heading 120");
+  for (int k = 0; k < 5; ++k) r.tick();
+  ASSERT_GT(r.bus.max_abs(), 0.0);
+  for (int round = 0; round < 3; ++round) {  // one bad sample, then good ones, three times
+    r.mru.no_roll = true;
+    r.tick();
+    EXPECT_EQ(r.app->supervisor().state(), ArmState::kArmed) << "round " << round;
+    EXPECT_GT(r.bus.max_abs(), 0.0) << "the last good sample is still fresh: keeps commanding";
+    EXPECT_EQ(r.app->supervisor().active() & rov::fw::kAlarmMotionStale, 0U);
+    r.mru.no_roll = false;
+    for (int k = 0; k < 2; ++k) r.tick();
+    EXPECT_EQ(r.app->supervisor().state(), ArmState::kArmed);
+    EXPECT_GT(r.bus.max_abs(), 0.0);
+  }
+  EXPECT_EQ(r.app->state().mru_bad_frames, 3U) << "SYS_STATUS errors_count1";
+  EXPECT_NE(r.cmd("status").find(" mru_unusable=3 "), std::string::npos) << r.reply;
+  EXPECT_NE(std::string(r.reply).find(" stale_cycles=0 "), std::string::npos) << r.reply;
+}
+
+TEST(FirmwareApp, RunOfSamplesWithoutRollTripsTheStaleRuleWithinThreePeriods) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  ASSERT_EQ(r.cmd("arm"), "ok armed");
+  r.cmd("heading 120");
+  for (int k = 0; k < 5; ++k) r.tick();
+  ASSERT_GT(r.bus.max_abs(), 0.0);
+  r.mru.no_roll = true;
+  int periods_to_zero = 0;
+  for (int k = 1; k <= 10; ++k) {
+    r.tick();
+    if (r.bus.max_abs() == 0.0) {
+      periods_to_zero = k;
+      break;
+    }
+    EXPECT_EQ(r.app->supervisor().state(), ArmState::kArmed) << "period " << k;
+  }
+  EXPECT_EQ(periods_to_zero, 3) << "the stale rule: 3 periods without a usable sample";
+  EXPECT_EQ(r.app->supervisor().state(), ArmState::kDisarmed);
+  EXPECT_STREQ(r.app->supervisor().last_disarm_reason(), "motion data stale");
+  EXPECT_EQ(r.app->state().mru_bad_frames, 3U);
+  EXPECT_FALSE(r.app->state().motion_valid);
+}
+
 TEST(FirmwareApp, SilentEscIsMarkedFailedAfter300msAndLeftOutOfTheAllocation) {
   Rig r;
   for (int k = 0; k < 3; ++k) r.tick();

@@ -94,6 +94,49 @@ TEST(ControlCycle, InvalidSampleIsNotUsed) {
   EXPECT_EQ(rig.out.last.thrust[0], 0.0);
 }
 
+TEST(ControlCycle, SampleMissingARequiredFieldIsDroppedAndTheLastUsableOneAges) {
+  Rig rig;
+  rig.sensor.sample.eta[5] = 0.5;
+  rig.tick(0);
+  const double good = rig.out.last.thrust[0];
+  ASSERT_NE(good, 0.0);
+  rig.sensor.sample.valid_mask = 1U << 5;  // heading without yaw rate: not usable
+  rig.sensor.sample.eta[5] = -3.0;         // must not reach the controller or the unwrapper
+  rig.tick(1);
+  EXPECT_NE(rig.out.last.thrust[0], 0.0) << "the last usable sample is 1 cycle old: still controlled";
+  EXPECT_EQ(rig.cycle.counters().unusable_samples, 1U);
+  EXPECT_EQ(rig.cycle.counters().stale_cycles, 0U);
+  EXPECT_EQ(rig.cycle.sample_age_cycles(), 1U);
+  EXPECT_EQ(rig.cycle.last_sample().stamp_ns, 0);
+  EXPECT_EQ(rig.io.heading_rad(), 0.5);
+  rig.sensor.sample.valid_mask = (1U << 5) | (1U << 11);
+  rig.sensor.sample.eta[5] = 0.5;
+  rig.tick(2);
+  EXPECT_NE(rig.out.last.thrust[0], 0.0);
+  EXPECT_EQ(rig.cycle.sample_age_cycles(), 0U);
+  EXPECT_EQ(rig.cycle.counters().unusable_samples, 1U);
+}
+
+TEST(ControlCycle, RunOfUnusableSamplesZeroesAtTheStaleLimit) {
+  Rig rig;
+  rig.tick(0);
+  ASSERT_NE(rig.out.last.thrust[0], 0.0);
+  rig.sensor.sample.valid_mask = 1U << 11;  // yaw rate without heading
+  rig.tick(1);
+  EXPECT_NE(rig.out.last.thrust[0], 0.0);
+  rig.tick(2);
+  EXPECT_NE(rig.out.last.thrust[0], 0.0);
+  rov::hal::CycleReport rep = rig.cycle.run_once(rig.ref, 0.02);
+  EXPECT_EQ(rig.out.last.thrust[0], 0.0) << "3 cycles without a usable sample: stale, zero thrust";
+  EXPECT_TRUE(rep.stale);
+  EXPECT_TRUE(rep.unusable_sample);
+  EXPECT_EQ(rig.cycle.counters().unusable_samples, 3U);
+  EXPECT_EQ(rig.cycle.counters().stale_cycles, 1U);
+  // Open-loop and given-setpoint cycles follow the same rule.
+  EXPECT_TRUE(rig.cycle.run_with_setpoints(rov::hal::ThrusterSetpoints{}).stale);
+  EXPECT_EQ(rig.cycle.counters().unusable_samples, 4U);
+}
+
 TEST(ControlCycle, RefusedStepSendsZero) {
   Rig rig;
   rig.tick(0);

@@ -9,8 +9,7 @@ target_compile_definitions(test_linux_serial PRIVATE ROV_TEST_PYTHON="${ROV_TEST
                                                      ROV_SERIAL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # Parse cost per telegram (a benchmark, not a test): run bench_mru by hand.
-if(ROV_BUILD_BENCHMARKS)
-  find_package(benchmark REQUIRED)
+if(ROV_BUILD_BENCHMARKS)  # benchmark::benchmark found in tests/CMakeLists.txt
   add_executable(bench_mru bench_mru.cpp)
   target_link_libraries(bench_mru PRIVATE benchmark::benchmark rov_mru rov_warnings)
 endif()

@@ -346,6 +346,27 @@ TEST(SerialMruPsxn, OutOfRangeFieldsAreNotValid) {
   EXPECT_FALSE(l.mru->heave().heave_rate_valid);
 }
 
+TEST(SerialMruPsxn, BadRollFieldGivesASampleWithoutRoll) {
+  // What the control cycle then drops and counts (ControlCycle: unusable_samples) rather
+  // than letting it replace the last usable sample.
+  Link l;
+  ASSERT_TRUE(l.start(test::default_config(Protocol::kNmea)));
+  MotionSample s;
+  std::uint64_t bad_fields = l.mru->parser_counters().bad_fields;
+  for (const char* roll : {"nan", "1e309", ""}) {
+    ASSERT_TRUE(l.send(nmea(std::string("PSXN,23,") + roll + ",10.00,45.00,1.00")));
+    ASSERT_EQ(l.mru->read(s), Status::kOk) << roll;
+    EXPECT_EQ(s.valid_mask, (1U << 4) | (1U << 5)) << "roll '" << roll << "' not valid";
+    EXPECT_NEAR(s.eta[4], deg(10.0), kTol);
+    if (*roll != '\0') {
+      EXPECT_EQ(l.mru->parser_counters().bad_fields, bad_fields + 1U) << roll;
+    } else {
+      EXPECT_EQ(l.mru->parser_counters().bad_fields, bad_fields) << "an empty field is not reported, not bad";
+    }
+    bad_fields = l.mru->parser_counters().bad_fields;
+  }
+}
+
 TEST(SerialMruPsxn, RandomSplitWritesGiveEveryTelegram) {
   Link l;
   ASSERT_TRUE(l.start(test::default_config(Protocol::kNmea)));

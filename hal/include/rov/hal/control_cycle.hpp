@@ -3,7 +3,9 @@
 // simulated-time loop, rov_firmware's real-time loop) calls run_once() once per period.
 //
 // Safety rules applied here, whatever the controller:
-//  - no valid motion sample yet, or none for `stale_limit` cycles: zero thrust;
+//  - no usable motion sample yet, or none for `stale_limit` cycles: zero thrust. A sample
+//    the Io cannot use (a required field not valid) is dropped and counted; it does not
+//    replace the last usable one, which ages as if nothing had arrived;
 //  - a step the controller refuses (bad dt, non-finite input or output): zero thrust;
 //  - the output's setpoints are checked finite before they are written.
 #pragma once
@@ -21,19 +23,22 @@ struct CycleReport {
   Status output = Status::kOk;      ///< what the thruster output said
   bool controlled = false;          ///< false: zero thrust was sent (see the counters)
   bool stale = false;               ///< motion data missing or older than the stale limit
+  bool unusable_sample = false;     ///< the sensor gave a sample the Io could not use (dropped)
   bool nonfinite = false;           ///< the controller or the setpoints produced a non-finite value
   core::FaultSet faults{};          ///< controller faults of this cycle
 };
 
 struct CycleCounters {
   std::uint64_t cycles = 0;
-  std::uint64_t stale_cycles = 0;   ///< cycles sent as zero because motion data was stale
-  std::uint64_t refused_steps = 0;  ///< cycles the controller refused
-  std::uint64_t output_errors = 0;  ///< writes that did not return kOk
+  std::uint64_t stale_cycles = 0;      ///< cycles sent as zero because motion data was stale
+  std::uint64_t refused_steps = 0;     ///< cycles the controller refused
+  std::uint64_t output_errors = 0;     ///< writes that did not return kOk
+  std::uint64_t unusable_samples = 0;  ///< kOk samples dropped: a required field not valid
 };
 
 /// Io maps between the HAL and the controller:
 ///   bool Io::measurement(const MotionSample&, typename Controller::Measurement&)
+///     (false: the sample lacks what the controller needs; the Io's own state is then unchanged)
 ///   void Io::setpoints(const typename Controller::Command&, ThrusterSetpoints&)
 template <class Controller, class Io>
 class ControlCycle {
@@ -106,7 +111,7 @@ class ControlCycle {
   [[nodiscard]] const MotionSample& last_sample() const { return last_; }
   /// Setpoints of the last write.
   [[nodiscard]] const ThrusterSetpoints& last_setpoints() const { return last_sp_; }
-  /// Cycles since the last valid sample (0: fresh this cycle).
+  /// Cycles since the last usable sample (0: fresh this cycle).
   [[nodiscard]] std::uint32_t sample_age_cycles() const { return have_sample_ ? age_cycles_ : UINT32_MAX; }
 
  private:
@@ -115,15 +120,24 @@ class ControlCycle {
     MotionSample sample;
     rep.sensor = sensor_.read(sample);
     if (rep.sensor == Status::kOk) {
-      last_ = sample;
-      have_sample_ = true;
-      age_cycles_ = 0;
-    } else if (age_cycles_ < UINT32_MAX) {
+      // Only a sample the Io can use replaces the last one (Io::measurement() leaves its own
+      // state alone when it refuses a sample).
+      typename Controller::Measurement probe;
+      if (io_.measurement(sample, probe)) {
+        last_ = sample;
+        have_sample_ = true;
+        age_cycles_ = 0;
+        return;
+      }
+      ++counters_.unusable_samples;
+      rep.unusable_sample = true;
+    }
+    if (age_cycles_ < UINT32_MAX) {
       ++age_cycles_;
     }
   }
 
-  /// A fresh, complete sample for the controller; else counted and reported stale.
+  /// A fresh, usable sample for the controller; else counted and reported stale.
   bool usable(typename Controller::Measurement& meas, CycleReport& rep) {
     if (!have_sample_ || age_cycles_ >= stale_limit_ || !io_.measurement(last_, meas)) {
       ++counters_.stale_cycles;
