@@ -627,7 +627,9 @@ def bad_inputs():
 
 
 def test_robustness(a):
-    cs, rig = start_rig(a, mavlink_cfg('fs_gcs = "warn"\n'))
+    # The default failsafes (disarm after 3 s without sticks, 5 s without a GCS heartbeat): the
+    # flood must not starve the real ground station's packets.
+    cs, rig = start_rig(a, mavlink_cfg())
     if not check(rig.wait_ready(), "firmware up, 8 ESCs alive"):
         rig.stop()
         return
@@ -758,6 +760,9 @@ def test_robustness(a):
           f"max gcs_hb_age_ms {max((int(p[1].get('gcs_hb_age_ms', -1)) for p in flood['polls']), default=-1)}, "
           f"max sticks_age_ms {max((int(p[1].get('sticks_age_ms', -1)) for p in flood['polls']), default=-1)} "
           "(status refreshed once a second)", flush=True)
+    states = [p[1].get("state") for p in flood["polls"]]
+    check(bool(states) and all(st == "armed" for st in states) and s1.get("state") == "armed",
+          f"flood: armed throughout with the default failsafes ({len(states)} status polls: {sorted(set(states))})")
     cyc = delta(s0, s1, "cycles") or 0
     bad_cycles = (delta(s0, s1, "overruns") or 0) + (delta(s0, s1, "missed") or 0)
     # The emulated VM alone misses 1-2 % of the periods (e.g. 37 of 2366 cycles in the gcs test's run).

@@ -23,6 +23,7 @@ if(TARGET rov_mavlink AND TARGET rov_firmware_lib)
   target_link_libraries(mavlink_cross_tool PRIVATE rov_firmware_lib rov_warnings)
   add_dependencies(rov_tests_unit mavlink_cross_tool)
   add_test(NAME mavlink_pymavlink_cross
-    COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pymavlink_cross.py $<TARGET_FILE:mavlink_cross_tool>)
+    COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/pymavlink_cross.py ${CMAKE_CROSSCOMPILING_EMULATOR}
+            $<TARGET_FILE:mavlink_cross_tool>)
   set_tests_properties(mavlink_pymavlink_cross PROPERTIES LABELS unit)
 endif()

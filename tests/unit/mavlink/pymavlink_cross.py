@@ -7,7 +7,8 @@
 2. What our link sends for a scripted ground station (mavlink_cross_tool tx) is decoded by
    pymavlink (CRC checked by it) and the field values are checked.
 
-usage: pymavlink_cross.py PATH/TO/mavlink_cross_tool
+usage: pymavlink_cross.py [EMULATOR...] PATH/TO/mavlink_cross_tool
+(a cross build passes its CMAKE_CROSSCOMPILING_EMULATOR first, e.g. qemu-aarch64-static)
 """
 import struct
 import subprocess
@@ -16,7 +17,7 @@ import sys
 from pymavlink.dialects.v10 import ardupilotmega as v1
 from pymavlink.dialects.v20 import ardupilotmega as v2
 
-tool = sys.argv[1]
+tool = sys.argv[1:]  # [emulator ...] tool
 failures = []
 
 
@@ -100,7 +101,7 @@ add("cut packet", g.heartbeat_encode(6, 8, 0, 0, 0).pack(g)[:15], "", "truncated
 add("oversize", g.heartbeat_encode(6, 8, 0, 0, 0).pack(g) * 100, "", "oversize_datagrams=+1")
 
 inp = "".join(c[1].hex() + "\n" for c in cases)
-out = subprocess.run([tool, "rx"], input=inp, capture_output=True, text=True, check=True).stdout.splitlines()
+out = subprocess.run([*tool, "rx"], input=inp, capture_output=True, text=True, check=True).stdout.splitlines()
 check("one output line per datagram", len(out) == len(cases), f"{len(out)} != {len(cases)}")
 for (name, data, tokens, counters), line in zip(cases, out):
     head, _, tail = line.partition(" |")
@@ -113,7 +114,7 @@ for (name, data, tokens, counters), line in zip(cases, out):
         check(name + " no drop", tail.strip() == "", f"got '{tail.strip()}'")
 
 # ---- what we send, decoded by pymavlink ----
-tx = subprocess.run([tool, "tx"], capture_output=True, text=True, check=True).stdout.split()
+tx = subprocess.run([*tool, "tx"], capture_output=True, text=True, check=True).stdout.split()
 rx = v2.MAVLink(None)
 rx.robust_parsing = False
 msgs = []
