@@ -48,6 +48,11 @@ message(STATUS "MAVLink: pymavlink ${_rov_pymavlink_version} (${ROV_MAVGEN_PYTHO
 add_library(rov_mavlink_c INTERFACE)
 add_dependencies(rov_mavlink_c rov_mavlink_generate)
 target_include_directories(rov_mavlink_c SYSTEM INTERFACE ${ROV_MAVLINK_INCLUDE} ${ROV_MAVLINK_INCLUDE}/ardupilotmega)
+# The generated accessors read multi-byte fields straight out of the packed payload by a cast
+# pointer when MAVLINK_ALIGNED_FIELDS is 1 (its default): an unaligned load, undefined
+# behaviour that UBSan reports and that can fault on Arm targets. 0 makes every accessor copy
+# byte by byte (protocol.h byte_copy_N).
+target_compile_definitions(rov_mavlink_c INTERFACE MAVLINK_ALIGNED_FIELDS=0)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src)
   file(GLOB _rov_mavlink_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
