@@ -307,8 +307,8 @@ void Pilot::receive(std::int64_t now, double t) {
     if (n <= 0) return;  // EAGAIN (or ECONNREFUSED from an earlier send: nothing to read)
     ++rx_datagrams_;
     for (ssize_t i = 0; i < n; ++i) {
-      mavlink_message_t msg;
-      mavlink_status_t st;
+      mavlink_message_t msg{};
+      mavlink_status_t st{};
       if (mavlink_parse_char(kRxChannel, buf[i], &msg, &st) != MAVLINK_FRAMING_OK) continue;
       ++rx_messages_;
       const std::uint32_t id = msg.msgid;

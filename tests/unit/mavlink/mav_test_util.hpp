@@ -50,7 +50,7 @@ struct Packer {
   }
   Bytes heartbeat(std::uint8_t type = MAV_TYPE_GCS) {
     prepare();
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_heartbeat_pack_status(sysid, compid, &status, &m, type, MAV_AUTOPILOT_INVALID, 0, 0, 0);
     return finish(m);
   }
@@ -65,26 +65,26 @@ struct Packer {
     p.r = r;
     p.buttons = buttons;
     p.buttons2 = buttons2;
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_manual_control_encode_status(sysid, compid, &status, &m, &p);
     return finish(m);
   }
   Bytes command(std::uint16_t cmd, float p1 = 0, float p2 = 0, float p3 = 0, float p4 = 0, float p5 = 0, float p6 = 0,
                 float p7 = 0, std::uint8_t ts = 1, std::uint8_t tc = 1) {
     prepare();
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_command_long_pack_status(sysid, compid, &status, &m, ts, tc, cmd, 0, p1, p2, p3, p4, p5, p6, p7);
     return finish(m);
   }
   Bytes set_mode(std::uint32_t custom, std::uint8_t base = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, std::uint8_t ts = 1) {
     prepare();
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_set_mode_pack_status(sysid, compid, &status, &m, ts, base, custom);
     return finish(m);
   }
   Bytes param_list(std::uint8_t ts = 1, std::uint8_t tc = 1) {
     prepare();
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_param_request_list_pack_status(sysid, compid, &status, &m, ts, tc);
     return finish(m);
   }
@@ -92,7 +92,7 @@ struct Packer {
     prepare();
     char name[16] = {};
     for (std::size_t i = 0; i < sizeof name && id[i] != '\0'; ++i) name[i] = id[i];
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_param_request_read_pack_status(sysid, compid, &status, &m, ts, tc, name, index);
     return finish(m);
   }
@@ -101,7 +101,7 @@ struct Packer {
     prepare();
     char name[16] = {};
     for (std::size_t i = 0; i < sizeof name && id[i] != '\0'; ++i) name[i] = id[i];
-    mavlink_message_t m;
+    mavlink_message_t m{};
     mavlink_msg_param_set_pack_status(sysid, compid, &status, &m, ts, tc, name, v, type);
     return finish(m);
   }

@@ -204,7 +204,7 @@ TEST(MavlinkReceiver, ConfiguredIdsAndUnhandledMessages) {
   EXPECT_EQ(feed(r, s, qgc.manual(7, 1, 2, 3, 4)), 0U);
   EXPECT_EQ(r.counters().wrong_sysid, 1U);
   // RC_CHANNELS_OVERRIDE: valid, from the GCS, not acted on.
-  mavlink_message_t m;
+  mavlink_message_t m{};
   mavlink_status_t st{};
   mavlink_rc_channels_override_t rc{};
   rc.target_system = 7;
