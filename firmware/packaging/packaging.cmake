@@ -9,6 +9,8 @@
 #   /usr/share/rov-firmware/vehicles/<vehicle>.toml          the vehicle file it names
 #   /lib/systemd/system/rov-firmware.service                 Type=notify, watchdog, user rov
 #   /usr/lib/sysusers.d/rov-firmware.conf                    user rov (group dialout)
+#   /etc/logrotate.d/rov-firmware                            conffile: rov-firmware.logrotate,
+#                                                            daily telemetry log rotation, SIGHUP
 # Checked by tests/package/test_package.sh.
 
 set(ROV_PKG_NAME rov-firmware)
@@ -17,6 +19,7 @@ set(ROV_PKG_ETC /etc/${ROV_PKG_NAME})
 set(ROV_PKG_SHARE /usr/share/${ROV_PKG_NAME})
 set(ROV_PKG_UNIT_DIR /lib/systemd/system)  # Debian 12 (dh_installsystemd's directory)
 set(ROV_PKG_SYSUSERS_DIR /usr/lib/sysusers.d)
+set(ROV_PKG_LOGROTATE_DIR /etc/logrotate.d)
 
 # The installed configuration: the documented example with its vehicle path pointing at the
 # installed vehicle file (the example's is relative to the source tree). Nothing else differs.
@@ -43,7 +46,8 @@ file(MAKE_DIRECTORY ${_pkg_dir})
 # file(GENERATE) rewrites only on change; the example has no generator expressions.
 file(GENERATE OUTPUT ${_pkg_dir}/rov_firmware.toml CONTENT "${_pkg_cfg}")
 # Files under /etc are conffiles (dpkg keeps local edits on upgrade, asks on conflicts).
-file(GENERATE OUTPUT ${_pkg_dir}/conffiles CONTENT "${ROV_PKG_ETC}/rov_firmware.toml\n")
+file(GENERATE OUTPUT ${_pkg_dir}/conffiles
+     CONTENT "${ROV_PKG_ETC}/rov_firmware.toml\n${ROV_PKG_LOGROTATE_DIR}/${ROV_PKG_NAME}\n")
 
 install(TARGETS rov_firmware RUNTIME DESTINATION bin COMPONENT ${ROV_PKG_COMPONENT})
 install(FILES ${_pkg_dir}/rov_firmware.toml DESTINATION ${ROV_PKG_ETC} COMPONENT ${ROV_PKG_COMPONENT})
@@ -52,6 +56,8 @@ install(FILES ${CMAKE_CURRENT_LIST_DIR}/rov-firmware.service DESTINATION ${ROV_P
         COMPONENT ${ROV_PKG_COMPONENT})
 install(FILES ${CMAKE_CURRENT_LIST_DIR}/rov-firmware.sysusers DESTINATION ${ROV_PKG_SYSUSERS_DIR}
         RENAME ${ROV_PKG_NAME}.conf COMPONENT ${ROV_PKG_COMPONENT})
+install(FILES ${CMAKE_CURRENT_LIST_DIR}/rov-firmware.logrotate DESTINATION ${ROV_PKG_LOGROTATE_DIR}
+        RENAME ${ROV_PKG_NAME} COMPONENT ${ROV_PKG_COMPONENT})
 
 # Debian architecture of the binary: from the compiler's multiarch triple (the cross
 # toolchains set it; Debian's native g++ reports it too), else dpkg-architecture.

@@ -125,12 +125,25 @@ bool load_firmware_config(const std::string& path, FirmwareConfig& out, std::str
   c.file = path;
   if (const toml::table* t = r.table(root, "", "firmware", true)) {
     const std::string p = "firmware";
-    r.only_keys(*t, p, {"vehicle", "rate_hz", "realtime_priority", "command_socket", "telemetry_log"});
+    r.only_keys(*t, p,
+                {"vehicle", "rate_hz", "trigger", "fallback_margin_periods", "realtime_priority", "command_socket",
+                 "telemetry_log", "telemetry_max_mb"});
     const std::string vref = r.string(*t, p, "vehicle", std::nullopt);
     c.rate_hz = r.number(*t, p, "rate_hz", 50.0, 10.0, 400.0);
     c.realtime_priority = static_cast<int>(r.integer(*t, p, "realtime_priority", 80, 0, 99));
     c.command_socket = r.string(*t, p, "command_socket", c.command_socket);
     c.telemetry_log = r.string(*t, p, "telemetry_log", c.telemetry_log);
+    c.telemetry_max_bytes =
+        static_cast<std::uint64_t>(r.number(*t, p, "telemetry_max_mb", 256.0, 0.0, 1e6) * 1024.0 * 1024.0);
+    const std::string trig = r.string(*t, p, "trigger", std::string("mru"));
+    if (trig == "mru") {
+      c.trigger = CycleTrigger::kMru;
+    } else if (trig == "timer") {
+      c.trigger = CycleTrigger::kTimer;
+    } else if (r.ok()) {
+      r.fail(t->get("trigger"), "firmware.trigger", "must be \"mru\" or \"timer\", not \"" + trig + "\"");
+    }
+    c.fallback_margin_periods = r.number(*t, p, "fallback_margin_periods", 0.5, 0.1, 2.0);
     if (r.ok()) {
       std::string verr;
       if (!rov::config::load_vehicle(rov::config::resolve_relative(path, vref), c.vehicle, verr)) {

@@ -25,10 +25,23 @@ struct MavlinkConfig {
   int rx_budget = 256;           ///< datagrams taken per cycle; the rest wait in the kernel
 };
 
+/// [firmware] trigger: what starts a control cycle (firmware/src/rt_loop.hpp).
+enum class CycleTrigger : std::uint8_t {
+  kMru = 0,    ///< the arrival of a complete MRU sample; the timer only as the fallback
+  kTimer = 1,  ///< the free-running period grid (the MRU sample waits for the next deadline)
+};
+
 struct FirmwareConfig {
   std::string file;
   rov::config::VehicleDescription vehicle;
   double rate_hz = 50.0;
+  CycleTrigger trigger = CycleTrigger::kMru;
+  /// mru trigger: a cycle runs on the timer when no sample came this long after the expected
+  /// one (the previous sample + one period) [periods].
+  double fallback_margin_periods = 0.5;
+  /// The telemetry CSV is renamed to FILE.1 (replacing it) and started anew past this size
+  /// [bytes]; 0: no limit (logrotate with SIGHUP, firmware/packaging/rov-firmware.logrotate).
+  std::uint64_t telemetry_max_bytes = 256ULL << 20;
   int realtime_priority = 80;  ///< SCHED_FIFO priority; 0: do not ask
   std::string command_socket = "/run/rov-firmware/command.sock";
   std::string telemetry_log = "/var/log/rov-firmware/telemetry.csv";

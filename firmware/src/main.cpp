@@ -3,6 +3,7 @@
 //   rov_firmware --check-config FILE  validate the configuration and exit (0 ok, 2 error)
 //   rov_firmware --version
 // SIGINT/SIGTERM: a zero command goes out, the telemetry log is drained, clean exit.
+// SIGHUP: the telemetry log is reopened (after logrotate renamed it).
 #include <signal.h>
 
 #include <algorithm>
@@ -27,7 +28,20 @@
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<rov::fw::TelemetryLog*> g_log{nullptr};  // the log SIGHUP reopens, while it exists
 extern "C" void on_signal(int) { g_stop.store(true); }
+// request_reopen() only stores a lock-free atomic: async-signal-safe (telemetry.hpp).
+extern "C" void on_hangup(int) {
+  if (rov::fw::TelemetryLog* l = g_log.load()) l->request_reopen();
+}
+
+/// Points SIGHUP at a log for the log's lifetime (declared after it, so it goes first).
+struct HangupTarget {
+  explicit HangupTarget(rov::fw::TelemetryLog& l) { g_log.store(&l); }
+  ~HangupTarget() { g_log.store(nullptr); }
+  HangupTarget(const HangupTarget&) = delete;
+  HangupTarget& operator=(const HangupTarget&) = delete;
+};
 
 constexpr const char* kUsage = "usage: rov_firmware --config FILE | --check-config FILE | --version\n";
 
@@ -41,6 +55,77 @@ class BusHealthOf final : public rov::fw::BusHealth {
  private:
   const rov::hal::linux_can::DroneCanThrusterBus& b_;
 };
+
+/// The thruster output with the time each command was handed to the bus (the end of the
+/// sample -> command path the loop statistics measure).
+class StampedOutput final : public rov::hal::ThrusterOutput {
+ public:
+  StampedOutput(rov::hal::ThrusterOutput& out, const rov::fw::LoopClock& clock) : out_(out), clock_(clock) {}
+  rov::hal::Status write(const rov::hal::ThrusterSetpoints& sp) override {
+    const rov::hal::Status s = out_.write(sp);
+    last_write_ns_ = clock_.now_ns();
+    return s;
+  }
+  [[nodiscard]] std::size_t thruster_count() const override { return out_.thruster_count(); }
+  [[nodiscard]] std::int64_t last_write_ns() const { return last_write_ns_; }
+
+ private:
+  rov::hal::ThrusterOutput& out_;
+  const rov::fw::LoopClock& clock_;
+  std::int64_t last_write_ns_ = 0;
+};
+
+/// The operator link's time budget within a cycle (OperatorLink::service's stop predicate).
+struct LinkBudget {
+  const rov::fw::LoopClock* clock;
+  std::int64_t until_ns;
+  static bool spent(const void* self) {
+    const auto* b = static_cast<const LinkBudget*>(self);
+    return b->clock->now_ns() >= b->until_ns;
+  }
+};
+
+/// The serial MRU as the sample source of the loop's scheduler.
+class MruSource final : public rov::fw::SampleSource {
+ public:
+  explicit MruSource(rov::hal::linux_serial::SerialMru& m) : m_(m) {}
+  [[nodiscard]] int fd() const override { return m_.fd(); }
+  void service(std::int64_t now_ns) override { m_.service(now_ns); }
+  [[nodiscard]] bool pending(std::int64_t& stamp_ns) const override { return m_.pending_sample(stamp_ns); }
+
+ private:
+  rov::hal::linux_serial::SerialMru& m_;
+};
+
+/// The loop's part of `status` (README "Operating it" lists the keys).
+void format_loop_status(char* out, std::size_t n, const rov::fw::CycleScheduler& sched,
+                        const rov::hal::linux_serial::SerialMru& mru,
+                        const rov::hal::linux_can::DroneCanThrusterBus& bus, const rov::fw::TelemetryLog& log) {
+  const auto& st = sched.stats();
+  const auto us = [](std::int64_t ns) { return static_cast<long long>(ns / 1000); };
+  const auto u = [](std::uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::snprintf(
+      out, n,
+      "trigger=%s cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
+      "sample_cycles=%llu fallback_cycles=%llu early_samples=%llu partial_wakes=%llu sample_cmd_p50_us=%lld "
+      "sample_cmd_p99_us=%lld sample_cmd_max_us=%lld mru_overwritten=%llu "
+      "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu can_eagain=%llu "
+      "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu mru_frames_ok=%llu "
+      "mru_checksum_errors=%llu mru_malformed=%llu mru_garbage_bytes=%llu mru_out_of_range=%llu "
+      "mru_bad_fields=%llu log_rotations=%llu log_reopens=%llu log_reopen_failures=%llu log_write_errors=%llu",
+      sched.trigger() == rov::fw::Trigger::kMru ? "mru" : "timer", u(st.cycles), u(st.overruns), u(st.missed_periods),
+      us(st.wake.percentile_ns(0.5)), us(st.wake.percentile_ns(0.99)), us(st.wake.max_ns()), u(st.sample_cycles),
+      u(st.fallback_cycles), u(st.early_samples), u(st.partial_wakes), us(st.sample_to_command.percentile_ns(0.5)),
+      us(st.sample_to_command.percentile_ns(0.99)), us(st.sample_to_command.max_ns()),
+      u(mru.counters().samples_overwritten), u(log.written()), u(log.dropped()), u(mru.counters().reopens),
+      u(bus.counters().tx.enobufs), u(bus.counters().tx.eagain), u(bus.counters().tx.dropped_transfers),
+      u(bus.counters().tx.partial_transfers), u(bus.counters().rx.kernel_overflow), u(mru.parser_counters().frames_ok),
+      u(mru.parser_counters().checksum_errors),
+      u(mru.parser_counters().malformed + mru.parser_counters().truncated + mru.parser_counters().too_long),
+      u(mru.parser_counters().garbage_bytes), u(mru.parser_counters().out_of_range),
+      u(mru.parser_counters().bad_fields), u(log.rotations()), u(log.reopens()), u(log.reopen_failures()),
+      u(log.write_errors()));
+}
 
 int run(const rov::fw::FirmwareConfig& cfg) {
   using namespace rov;
@@ -77,7 +162,14 @@ int run(const rov::fw::FirmwareConfig& cfg) {
 
   fw::MonotonicClock clock;
   fw::TelemetryLog log;
-  if (auto err = log.start(cfg.telemetry_log, clock.now_ns()); !err.empty()) {
+  const HangupTarget hangup_target(log);
+  // SIGHUP (logrotate's postrotate): the telemetry log is reopened by its writer thread.
+  // Installed before the log opens, so a SIGHUP never kills the firmware.
+  struct sigaction hup {};
+  hup.sa_handler = on_hangup;
+  sigemptyset(&hup.sa_mask);
+  sigaction(SIGHUP, &hup, nullptr);
+  if (auto err = log.start(cfg.telemetry_log, clock.now_ns(), cfg.telemetry_max_bytes); !err.empty()) {
     std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
     return 1;
   }
@@ -100,7 +192,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
     return 1;
   }
   BusHealthOf health(bus);
-  fw::FirmwareApp app(cfg, mru, bus, &bus, &health, &log);
+  StampedOutput output(bus, clock);
+  fw::FirmwareApp app(cfg, mru, output, &bus, &health, &log);
   if (auto err = app.init(clock.now_ns()); !err.empty()) {
     std::fprintf(stderr, "rov_firmware: %s\n", err.c_str());
     log.stop();
@@ -119,58 +212,51 @@ int run(const rov::fw::FirmwareConfig& cfg) {
 
   fw::SdNotify notify;
   const auto period = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
-  fw::PeriodicScheduler sched(clock, period);
+  MruSource source(mru);
+  fw::CycleScheduler sched(clock, source,
+                           cfg.trigger == fw::CycleTrigger::kMru ? fw::Trigger::kMru : fw::Trigger::kTimer, period,
+                           static_cast<std::int64_t>(std::llround(cfg.fallback_margin_periods * 1e9 / cfg.rate_hz)));
   sched.start();
   notify.send("READY=1");
-  std::fprintf(stderr, "rov_firmware: running at %.0f Hz on %s and %s, commands on %s\n", cfg.rate_hz,
-               cfg.can_interface.c_str(), cfg.mru_device.c_str(), cfg.command_socket.c_str());
+  std::fprintf(stderr, "rov_firmware: running at %.0f Hz (trigger %s) on %s and %s, commands on %s\n", cfg.rate_hz,
+               sched.trigger() == fw::Trigger::kMru ? "mru" : "timer", cfg.can_interface.c_str(),
+               cfg.mru_device.c_str(), cfg.command_socket.c_str());
   if (cfg.mavlink.enabled) {
     std::fprintf(stderr, "rov_firmware: MAVLink on udp %s:%u (sysid %d, GCS sysid %d), topside %s\n",
                  cfg.mavlink.bind.c_str(), static_cast<unsigned>(udp.bound_port()), cfg.mavlink.sysid,
                  cfg.mavlink.gcs_sysid,
                  cfg.mavlink.topside.empty() ? "= last GCS heartbeat" : cfg.mavlink.topside.c_str());
   }
-  char extra[1200] = {};
-  std::int64_t prev_wake = 0;
+  char extra[1600] = {};
   fw::WatchdogFeeder watchdog(notify.watchdog_ns());
   bool overran = false;
+  const bool by_sample = sched.trigger() == fw::Trigger::kMru;
+  std::int64_t last_sample_cmd_ns = 0;
   while (!g_stop.load()) {
-    const std::int64_t wake = sched.wait();
-    const std::int64_t latency = wake - (sched.next_deadline_ns());
-    const double dt = prev_wake == 0 ? 1.0 / cfg.rate_hz : static_cast<double>(wake - prev_wake) * 1e-9;
-    prev_wake = wake;
-    mru.service(wake);
-    bus.poll(wake);
-    commands.service([&](const fw::Command& c, char* reply, std::size_t n) { app.command(c, wake, reply, n); });
-    if (cfg.mavlink.enabled) link.service(wake);
-    app.cycle(wake, dt, overran, latency);
-    if (cfg.mavlink.enabled) link.send_due(wake);
+    // Woken by the MRU sample (trigger mru) or the deadline; the serial port has been read.
+    const fw::CycleStart c = sched.next();
+    // The sample -> command path first: nothing else serviced in the loop runs before the
+    // cycle has handed its command to the bus.
+    // The telemetry's latency column: timer trigger, this cycle's wake-up - deadline; mru
+    // trigger, the latest sample -> command latency (the previous cycle on a sample).
+    app.cycle(c.t_ns, c.dt_s, overran, by_sample ? last_sample_cmd_ns : c.latency_ns);
+    const std::int64_t command_ns = output.last_write_ns();  // every cycle writes (zero or not)
+    if (c.on_sample) last_sample_cmd_ns = command_ns - c.t_ns;
+    const std::int64_t now = clock.now_ns();
+    // Then everything else, each with its per-cycle budget; what it changes (an ESC report,
+    // an arm command, pilot sticks) takes effect in the next cycle.
+    bus.poll(now);
+    commands.service([&](const fw::Command& cmd, char* reply, std::size_t n) { app.command(cmd, now, reply, n); });
+    if (cfg.mavlink.enabled) {
+      // Receiving stops after the batch that ends past half a period after the wake-up, so
+      // a flood cannot keep the loop busy into the next sample's arrival.
+      const LinkBudget budget{&clock, c.wake_ns + period / 2};
+      link.service(now, &LinkBudget::spent, &budget);
+      link.send_due(now);
+    }
     const auto& st = sched.stats();
     if (st.cycles % 50 == 0) {
-      std::snprintf(
-          extra, sizeof extra,
-          "cycles=%llu overruns=%llu missed=%llu wake_p50_us=%lld wake_p99_us=%lld wake_max_us=%lld "
-          "log_written=%llu log_dropped=%llu mru_reopens=%llu can_enobufs=%llu can_eagain=%llu "
-          "can_dropped_transfers=%llu can_partial_transfers=%llu can_rx_overflow=%llu mru_frames_ok=%llu "
-          "mru_checksum_errors=%llu mru_malformed=%llu mru_garbage_bytes=%llu mru_out_of_range=%llu "
-          "mru_bad_fields=%llu",
-          static_cast<unsigned long long>(st.cycles), static_cast<unsigned long long>(st.overruns),
-          static_cast<unsigned long long>(st.missed_periods), static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
-          static_cast<long long>(st.wake.percentile_ns(0.99) / 1000), static_cast<long long>(st.wake.max_ns() / 1000),
-          static_cast<unsigned long long>(log.written()), static_cast<unsigned long long>(log.dropped()),
-          static_cast<unsigned long long>(mru.counters().reopens),
-          static_cast<unsigned long long>(bus.counters().tx.enobufs),
-          static_cast<unsigned long long>(bus.counters().tx.eagain),
-          static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),
-          static_cast<unsigned long long>(bus.counters().tx.partial_transfers),
-          static_cast<unsigned long long>(bus.counters().rx.kernel_overflow),
-          static_cast<unsigned long long>(mru.parser_counters().frames_ok),
-          static_cast<unsigned long long>(mru.parser_counters().checksum_errors),
-          static_cast<unsigned long long>(mru.parser_counters().malformed + mru.parser_counters().truncated +
-                                          mru.parser_counters().too_long),
-          static_cast<unsigned long long>(mru.parser_counters().garbage_bytes),
-          static_cast<unsigned long long>(mru.parser_counters().out_of_range),
-          static_cast<unsigned long long>(mru.parser_counters().bad_fields));
+      format_loop_status(extra, sizeof extra, sched, mru, bus, log);
       if (cfg.mavlink.enabled) {
         const std::size_t used = std::strlen(extra);
         if (used + 2 < sizeof extra) {
@@ -188,9 +274,9 @@ int run(const rov::fw::FirmwareConfig& cfg) {
       }
       app.set_status_extra(extra);
     }
-    overran = sched.end_cycle(wake);
+    overran = sched.end_cycle(c, command_ns);
     // Only here, after a completed cycle: a stalled loop stops feeding (sd_notify.hpp).
-    if (watchdog.due(wake, sched.stats().cycles)) notify.send("WATCHDOG=1");
+    if (watchdog.due(c.wake_ns, sched.stats().cycles)) notify.send("WATCHDOG=1");
   }
   notify.send("STOPPING=1");
   const auto zero = app.send_zero();
@@ -198,16 +284,19 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   commands.close();
   log.stop();
   const auto& st = sched.stats();
+  const fw::LatencyHistogram& lat = by_sample ? st.sample_to_command : st.wake;
   std::fprintf(stderr,
-               "rov_firmware: stopped (zero command %s); %llu cycles, %llu overruns, %llu missed periods, wake latency "
-               "p50 %lld us p99 %lld us max %lld us; log %llu records, %llu dropped; can: %llu commands sent, %llu "
-               "transfers dropped (%llu partly sent), %llu ENOBUFS, %llu EAGAIN, %llu rx overflow\n",
+               "rov_firmware: stopped (zero command %s); %llu cycles (%llu on a sample, %llu on the fallback timer), "
+               "%llu overruns, %llu missed periods, %s p50 %lld us p99 %lld us max %lld us; log %llu records, %llu "
+               "dropped; can: %llu commands sent, %llu transfers dropped (%llu partly sent), %llu ENOBUFS, %llu "
+               "EAGAIN, %llu rx overflow\n",
                zero == hal::Status::kOk ? "sent" : "NOT sent", static_cast<unsigned long long>(st.cycles),
+               static_cast<unsigned long long>(st.sample_cycles), static_cast<unsigned long long>(st.fallback_cycles),
                static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.missed_periods),
-               static_cast<long long>(st.wake.percentile_ns(0.5) / 1000),
-               static_cast<long long>(st.wake.percentile_ns(0.99) / 1000),
-               static_cast<long long>(st.wake.max_ns() / 1000), static_cast<unsigned long long>(log.written()),
-               static_cast<unsigned long long>(log.dropped()),
+               by_sample ? "sample->command latency" : "wake latency",
+               static_cast<long long>(lat.percentile_ns(0.5) / 1000),
+               static_cast<long long>(lat.percentile_ns(0.99) / 1000), static_cast<long long>(lat.max_ns() / 1000),
+               static_cast<unsigned long long>(log.written()), static_cast<unsigned long long>(log.dropped()),
                static_cast<unsigned long long>(bus.counters().tx.raw_commands),
                static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),
                static_cast<unsigned long long>(bus.counters().tx.partial_transfers),

@@ -229,7 +229,7 @@ void OperatorLink::say(Severity sev, const char* a, const char* b) {
   std::snprintf(t.text, sizeof t.text, "%s%s", a, b);
 }
 
-void OperatorLink::service(std::int64_t now_ns) {
+void OperatorLink::service(std::int64_t now_ns, bool (*stop)(const void*), const void* ctx) {
   begin_call(now_ns);
   // Batches until the kernel queue is empty or this cycle's budget ([mavlink] rx_budget,
   // rounded up to whole batches) is spent: a flood is drained at up to rx_budget x 50
@@ -244,6 +244,10 @@ void OperatorLink::service(std::int64_t now_ns) {
     }
     if (n == 0 || n >= left) break;
     left -= n;
+    if (stop != nullptr && stop(ctx)) {
+      ++counters_.rx_time_budget;
+      break;
+    }
   }
   from_ = nullptr;
   flush();
@@ -469,12 +473,13 @@ std::size_t OperatorLink::status_text(char* out, std::size_t n) const {
   const int w =
       std::snprintf(out, n,
                     "link=%s gcs_hb_age_ms=%lld sticks_age_ms=%lld link_rx=%llu link_crc_err=%llu link_dropped=%llu "
-                    "link_lost=%llu link_tx=%llu link_tx_fail=%llu",
+                    "link_lost=%llu link_tx=%llu link_tx_fail=%llu link_rx_time_budget=%llu",
                     gcs_seen() ? "gcs_seen" : "none", age_ms(last_gcs_hb_ns_), age_ms(last_sticks_ns_),
                     static_cast<unsigned long long>(rc.accepted), static_cast<unsigned long long>(rc.crc_errors),
                     static_cast<unsigned long long>(rc.dropped()), static_cast<unsigned long long>(rc.seq_lost),
                     static_cast<unsigned long long>(counters_.tx_datagrams),
-                    static_cast<unsigned long long>(counters_.tx_failed + counters_.tx_dropped_messages));
+                    static_cast<unsigned long long>(counters_.tx_failed + counters_.tx_dropped_messages),
+                    static_cast<unsigned long long>(counters_.rx_time_budget));
   if (w < 0) return 0;
   return std::min(static_cast<std::size_t>(w), n - 1);
 }

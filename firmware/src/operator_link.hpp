@@ -53,6 +53,7 @@ namespace rov::fw {
 
 struct LinkCounters {
   std::uint64_t gcs_heartbeats = 0;      ///< HEARTBEAT type GCS accepted (-> gcs_heartbeat)
+  std::uint64_t rx_time_budget = 0;      ///< service() calls ended by the loop's time budget
   std::uint64_t heartbeats_not_gcs = 0;  ///< HEARTBEAT from the GCS sysid of another type (ignored)
   std::uint64_t manual_controls = 0;
   std::uint64_t commands = 0;              ///< COMMAND_LONG and SET_MODE answered
@@ -109,7 +110,10 @@ class OperatorLink final : private rov::mavlink::MessageSink {
   OperatorLink(const MavlinkConfig& cfg, OperatorPort& port, rov::mavlink::DatagramTransport& transport,
                const char* version = "0.0.0", const char* commit = "");
 
-  void service(std::int64_t now_ns);
+  /// Takes the datagrams waiting, up to [mavlink] rx_budget. stop(ctx), when given, is asked
+  /// after each batch of datagrams: true ends this call's receiving (the loop's time budget,
+  /// so the next MRU sample is not kept waiting; the rest stays in the kernel queue).
+  void service(std::int64_t now_ns, bool (*stop)(const void*) = nullptr, const void* ctx = nullptr);
   void send_due(std::int64_t now_ns);
 
   /// "link=gcs_seen|none gcs_hb_age_ms=N sticks_age_ms=N link_rx=N link_crc_err=N

@@ -7,19 +7,61 @@
 
 namespace rov::fw {
 
-std::string TelemetryLog::start(const std::string& path, std::int64_t t0_ns) {
-  struct stat st {};
-  const bool fresh = ::stat(path.c_str(), &st) != 0 || st.st_size == 0;
-  f_ = std::fopen(path.c_str(), "a");
-  if (f_ == nullptr) return "telemetry log " + path + ": " + std::strerror(errno);
-  if (fresh) {
-    std::fputs(
-        "t_s,state,alarms,x,y,z,phi,theta,psi,x_d,y_d,z_d,phi_d,theta_d,psi_d,u,v,w,p,q,r,"
-        "tau_X,tau_Y,tau_Z,tau_K,tau_M,tau_N,f_1,f_2,f_3,f_4,f_5,f_6,f_7,f_8,"
-        "f_a_X,f_a_Y,f_a_Z,f_a_K,f_a_M,f_a_N,M66_hat,DL66_hat,WmB_hat,wake_latency_us\n",
-        f_);
+namespace {
+
+// One CSV row, built whole before it goes to the file (a row is written in one piece).
+class Row {
+ public:
+  // Longest row: 16 (t_s) + 2 * 11 (state, alarms) + 42 * 13 (",%.6g") + 43 (",%.1f" of a
+  // float near FLT_MAX) + 1 < 700.
+  static constexpr std::size_t kMax = 1024;
+
+  Row(const TelemetryRecord& r, std::int64_t t0_ns) {
+    add(std::snprintf(end(), room(), "%.3f,%u,%u", static_cast<double>(r.t_ns - t0_ns) * 1e-9,
+                      static_cast<unsigned>(r.state), static_cast<unsigned>(r.alarms)));
+    put(r.eta.data(), r.eta.size());
+    put(r.eta_d.data(), r.eta_d.size());
+    put(r.nu.data(), r.nu.size());
+    put(r.tau.data(), r.tau.size());
+    put(r.thrust.data(), r.thrust.size());
+    put(r.f_a.data(), r.f_a.size());
+    add(std::snprintf(end(), room(), ",%.6g,%.6g,%.6g,%.1f\n", static_cast<double>(r.m66), static_cast<double>(r.dl66),
+                      static_cast<double>(r.wmb), static_cast<double>(r.wake_latency_us)));
   }
+  [[nodiscard]] bool ok() const { return ok_; }
+  [[nodiscard]] const char* data() const { return buf_; }
+  [[nodiscard]] std::size_t size() const { return n_; }
+
+ private:
+  char* end() { return buf_ + n_; }
+  [[nodiscard]] std::size_t room() const { return kMax - n_; }
+  void add(int k) {
+    if (k < 0 || static_cast<std::size_t>(k) >= room()) {
+      ok_ = false;
+      return;
+    }
+    n_ += static_cast<std::size_t>(k);
+  }
+  void put(const float* v, std::size_t k) {
+    for (std::size_t i = 0; i < k; ++i) add(std::snprintf(end(), room(), ",%.6g", static_cast<double>(v[i])));
+  }
+
+  char buf_[kMax];
+  std::size_t n_ = 0;
+  bool ok_ = true;
+};
+
+}  // namespace
+
+std::string TelemetryLog::start(const std::string& path, std::int64_t t0_ns, std::uint64_t max_bytes) {
+  if (running_.load()) return "telemetry log " + path + ": already started";
+  path_ = path;
+  rotated_path_ = path + ".1";
+  max_bytes_ = max_bytes;
   t0_ns_ = t0_ns;
+  reopen_requested_.store(false);
+  reopen_pending_ = false;
+  if (!open_file()) return "telemetry log " + path + ": " + std::strerror(errno);
   running_ = true;
   writer_ = std::thread([this] { run(); });
   return {};
@@ -37,35 +79,84 @@ bool TelemetryLog::push(const TelemetryRecord& r) {
   return true;
 }
 
-std::size_t TelemetryLog::drain() {
-  std::size_t n = 0;
-  std::size_t t = tail_.load(std::memory_order_relaxed);
-  while (t != head_.load(std::memory_order_acquire)) {
-    const TelemetryRecord& r = ring_[t];
-    std::fprintf(f_, "%.3f,%u,%u", static_cast<double>(r.t_ns - t0_ns_) * 1e-9, r.state, r.alarms);
-    auto put = [this](const float* v, std::size_t k) {
-      for (std::size_t i = 0; i < k; ++i) std::fprintf(f_, ",%.6g", static_cast<double>(v[i]));
-    };
-    put(r.eta.data(), 6);
-    put(r.eta_d.data(), 6);
-    put(r.nu.data(), 6);
-    put(r.tau.data(), 6);
-    put(r.thrust.data(), 8);
-    put(r.f_a.data(), 6);
-    std::fprintf(f_, ",%.6g,%.6g,%.6g,%.1f\n", static_cast<double>(r.m66), static_cast<double>(r.dl66),
-                 static_cast<double>(r.wmb), static_cast<double>(r.wake_latency_us));
-    t = (t + 1) % kCapacity;
-    tail_.store(t, std::memory_order_release);
-    ++n;
+bool TelemetryLog::open_file() {
+  std::FILE* f = std::fopen(path_.c_str(), "a");
+  if (f == nullptr) return false;
+  struct stat st {};
+  const bool have_size = ::fstat(::fileno(f), &st) == 0;
+  f_ = f;
+  bytes_ = have_size && st.st_size > 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+  if (have_size && st.st_size == 0) {  // new or empty (logrotate's `create`): header first
+    if (std::fwrite(kHeader, 1, kHeaderBytes, f_) == kHeaderBytes) {
+      bytes_ = kHeaderBytes;
+    } else {
+      write_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
   }
-  if (n > 0) std::fflush(f_);
-  written_.fetch_add(n, std::memory_order_relaxed);
-  return n;
+  return true;
+}
+
+void TelemetryLog::close_file() {
+  if (f_ == nullptr) return;
+  if (std::fclose(f_) != 0) write_errors_.fetch_add(1, std::memory_order_relaxed);
+  f_ = nullptr;
+}
+
+bool TelemetryLog::rotate() {
+  // Renamed while still open: what stdio still holds goes to FILE.1 when it is closed.
+  if (std::rename(path_.c_str(), rotated_path_.c_str()) != 0) {
+    write_errors_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  close_file();  // the next loop turn of pass() opens a new FILE
+  rotations_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+void TelemetryLog::pass() {
+  bool wrote = false;
+  bool rotation_failed = false;  // a failed rename is tried again at the next pass, not per row
+  for (;;) {
+    if (reopen_requested_.exchange(false, std::memory_order_acq_rel)) {
+      close_file();
+      reopen_pending_ = true;
+    }
+    if (f_ == nullptr) {
+      if (!open_file()) {  // the records stay in the ring for the next pass
+        reopen_failures_.fetch_add(1, std::memory_order_relaxed);
+        break;
+      }
+      wrote = true;  // the header of a new file is flushed with the rows
+      if (reopen_pending_) {
+        reopen_pending_ = false;
+        reopens_.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    const std::size_t t = tail_.load(std::memory_order_relaxed);
+    if (t == head_.load(std::memory_order_acquire)) break;
+    // Read after the record was seen: a reopen requested before this record was pushed
+    // is carried out before the record is written.
+    if (reopen_requested_.load(std::memory_order_acquire)) continue;
+    const Row row(ring_[t], t0_ns_);
+    if (row.ok() && max_bytes_ > 0 && !rotation_failed && bytes_ > kHeaderBytes && bytes_ + row.size() > max_bytes_) {
+      rotation_failed = !rotate();
+      continue;
+    }
+    if (row.ok() && std::fwrite(row.data(), 1, row.size(), f_) == row.size()) {
+      bytes_ += row.size();
+      written_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      write_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
+    wrote = true;
+    tail_.store((t + 1) % kCapacity, std::memory_order_release);
+  }
+  if (wrote && f_ != nullptr && std::fflush(f_) != 0) write_errors_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void TelemetryLog::run() {
   while (running_.load(std::memory_order_acquire)) {
-    drain();
+    pass();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
@@ -73,9 +164,15 @@ void TelemetryLog::run() {
 void TelemetryLog::stop() {
   if (!running_.exchange(false)) return;
   if (writer_.joinable()) writer_.join();
-  drain();  // whatever the loop pushed after the writer's last pass
-  std::fclose(f_);
-  f_ = nullptr;
+  pass();  // whatever the loop pushed after the writer's last pass
+  // Left in the ring only when the file could not be opened again: lost, and counted.
+  const std::size_t h = head_.load(std::memory_order_acquire);
+  const std::size_t t = tail_.load(std::memory_order_relaxed);
+  if (t != h) {
+    dropped_.fetch_add((h + kCapacity - t) % kCapacity, std::memory_order_relaxed);
+    tail_.store(h, std::memory_order_release);
+  }
+  close_file();
 }
 
 }  // namespace rov::fw

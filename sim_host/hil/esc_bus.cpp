@@ -1,5 +1,9 @@
 #include "esc_bus.hpp"
 
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
+#include <time.h>
+
 #include <cmath>
 
 namespace rov::sim::hil {
@@ -90,7 +94,23 @@ const char* EscBus::open(const char* ifname) {
   f.id = kWireEffFlag | (static_cast<std::uint32_t>(dc::kRawCommandType.id) << 8U);
   f.mask = kWireEffFlag | kWireRtrFlag | (0xFFFFU << 8U) | 0x80U;
   if (io_.open(ifname, &f, 1, 0U) != rov::hal::Status::kOk) return io_.error_text();
+  // The first SIOCGSTAMPNS turns the socket's kernel receive timestamps on (ENOENT then).
+  timespec ts{};
+  (void)::ioctl(io_.fd(), SIOCGSTAMPNS, &ts);
   return "";
+}
+
+std::int64_t EscBus::kernel_stamp_ns(std::int64_t fallback_ns) const {
+  timespec rx{};
+  if (::ioctl(io_.fd(), SIOCGSTAMPNS, &rx) != 0) return fallback_ns;
+  // The kernel stamps CLOCK_REALTIME: moved onto CLOCK_MONOTONIC with the offset of now.
+  timespec rt{}, mono{};
+  ::clock_gettime(CLOCK_REALTIME, &rt);
+  ::clock_gettime(CLOCK_MONOTONIC, &mono);
+  const auto ns = [](const timespec& t) { return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec; };
+  const std::int64_t stamp = ns(rx) - (ns(rt) - ns(mono));
+  // A clock step between the frame and now would put it in the future or far back.
+  return stamp <= fallback_ns && fallback_ns - stamp < 1'000'000'000 ? stamp : fallback_ns;
 }
 
 bool EscBus::send(const dc::CanFrame* frames, std::size_t n) {

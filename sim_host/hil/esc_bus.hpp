@@ -105,7 +105,9 @@ class EscBus {
   /// Empty string or a one-line error.
   const char* open(const char* ifname);
   [[nodiscard]] int fd() const { return io_.fd(); }
-  /// Reads every pending frame into `nodes`; for each completed RawCommand, `on_command(stamp_ns)`.
+  /// Reads every pending frame into `nodes`; for each completed RawCommand,
+  /// `on_command(stamp_ns)` with the kernel's receive time of its last frame (the moment it
+  /// was on vcan0, whatever the simulator's loop was doing), CLOCK_MONOTONIC.
   template <class F>
   void drain(EscNodes& nodes, F&& on_command) {
     rov::hal::linux_can::WireFrame w;
@@ -118,7 +120,7 @@ class EscBus {
       f.id = w.can_id & rov::hal::linux_can::kWireEffMask;
       f.len = w.len > 8 ? std::uint8_t{8} : w.len;
       for (std::size_t i = 0; i < 8; ++i) f.data[i] = w.data[i];
-      if (nodes.on_frame(f, stamp)) on_command(stamp);
+      if (nodes.on_frame(f, stamp)) on_command(kernel_stamp_ns(stamp));
     }
   }
   /// Sends frames (an extended id each); false if any could not be sent.
@@ -126,6 +128,10 @@ class EscBus {
   [[nodiscard]] const EscBusCounters& counters() const { return counters_; }
 
  private:
+  /// The kernel's receive stamp of the last frame read (SIOCGSTAMPNS) on CLOCK_MONOTONIC, or
+  /// fallback_ns (the read time) when there is none.
+  [[nodiscard]] std::int64_t kernel_stamp_ns(std::int64_t fallback_ns) const;
+
   rov::hal::linux_can::SocketCanIo io_;
   EscBusCounters counters_;
 };

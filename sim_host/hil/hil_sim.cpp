@@ -449,10 +449,7 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
         }
         n = format_psxn_pair(v, buf, sizeof buf);
       }
-      if (n > 0) (void)mru.write(buf, n);
-      const std::int64_t written = mono_ns();
-      if (mru_log.size() < mru_log.capacity()) mru_log.push_back(MruRow{written, written + real_offset, state});
-      // CSV row at each tick from scenario time 0.
+      // CSV row at each tick from scenario time 0 (the state the telegram reports).
       if (st >= 0.0 && rows.size() + ncols <= rows.capacity()) {
         const auto& eta = plant.eta();
         const auto& nu = plant.nu();
@@ -474,6 +471,11 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
         for (std::size_t j = 0; j < p; ++j) rows.push_back(plant.thrust(j));
         for (int k = 0; k < 22 + 6 + 1; ++k) rows.push_back(nan);
       }
+      // The telegram last: once it is written the simulator goes back to waiting, as a real
+      // MRU does not compete with the firmware for the CPU (the VM's two emulated cores).
+      if (n > 0) (void)mru.write(buf, n);
+      const std::int64_t written = mono_ns();
+      if (mru_log.size() < mru_log.capacity()) mru_log.push_back(MruRow{written, written + real_offset, state});
     }
     if (plant.singular() || !plant.eta().allFinite()) {
       std::fprintf(stderr, "rov_sim hil: the simulated vehicle diverged or reached pitch +-90 deg\n");

@@ -10,8 +10,9 @@
 #   - Cortex-M7: the Arm embedded toolchain, newlib (with newlib-nano and libnosys) and the
 #     C++ headers (libstdc++-arm-none-eabi-dev). The 300 MB libstdc++-arm-none-eabi-newlib,
 #     the C++ library itself, is not needed: the image links without libstdc++;
-#   - package tests (tests/package/): systemd (systemd-analyze verify of the unit) and
-#     dpkg-dev (dpkg-architecture, dpkg-shlibdeps for the native package).
+#   - package tests (tests/package/): systemd (systemd-analyze verify of the unit),
+#     dpkg-dev (dpkg-architecture, dpkg-shlibdeps for the native package) and logrotate
+#     (`logrotate -d` of the packaged /etc/logrotate.d/rov-firmware).
 #   tests/cross/install_cross_deps.sh            the above
 #   tests/cross/install_cross_deps.sh --armhf    also GoogleTest for armhf (the full armhf test tier)
 # Idempotent: installs only what is missing, and runs apt-get update at most once.
@@ -25,7 +26,7 @@ packages=(
   g++-aarch64-linux-gnu qemu-user-static libgtest-dev:arm64                # aarch64 Linux
   g++-arm-linux-gnueabihf                                                  # armhf Linux (package)
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-dev    # Cortex-M7
-  systemd dpkg-dev                                                         # package tests
+  systemd dpkg-dev logrotate                                               # package tests
 )
 if [ "${1:-}" = "--armhf" ]; then
   arches+=(armhf)

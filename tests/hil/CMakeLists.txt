@@ -34,7 +34,11 @@ if(TARGET rov_firmware)
     LABELS hil_inner SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
   add_test(NAME hil_latency
            COMMAND ${_hil_py} latency --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_latency.toml ${_hil_args})
-  set_tests_properties(hil_latency PROPERTIES LABELS hil_latency SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
+  set_tests_properties(hil_latency PROPERTIES LABELS hil_latency SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 600)
+  # Case VI with the timer trigger, to compare with hil_case_vi (trigger mru) in the same boot.
+  add_test(NAME hil_case_vi_timer
+           COMMAND ${_hil_py} case_vi --trigger timer --scenario ${PROJECT_SOURCE_DIR}/sim_host/scenarios/hil_case_vi.toml ${_hil_args})
+  set_tests_properties(hil_case_vi_timer PROPERTIES LABELS hil_latency SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
 
   add_test(NAME hil_suite
            COMMAND ${PROJECT_SOURCE_DIR}/tests/vcan/with_vcan.sh --auto -- ${CMAKE_CTEST_COMMAND}

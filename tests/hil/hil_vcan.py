@@ -90,7 +90,7 @@ def read_csv(path):
 class Run:
     """rov_sim hil + rov_firmware (+ candump), in a tmpfs run dir for the sockets and the pty link."""
 
-    def __init__(self, a, out, operator=True, extra_s=0.0, dump=True, sim_args=(), fw_cfg=""):
+    def __init__(self, a, out, operator=True, extra_s=0.0, dump=True, sim_args=(), fw_cfg="", trigger=None):
         """sim_args: more `rov_sim hil` flags (e.g. --mavlink); fw_cfg: TOML appended to the firmware's
         configuration (e.g. [mavlink], [pilot]); tests/hil/hil_pilot.py uses both."""
         self.a, self.out = a, out
@@ -107,6 +107,7 @@ class Run:
             f.write(f"""[firmware]
 vehicle = "{vehicle_of(a.scenario)}"
 rate_hz = 50.0
+trigger = "{trigger or getattr(a, 'trigger', 'mru')}"
 realtime_priority = 0
 command_socket = "{self.sock}"
 telemetry_log = "{out}/telemetry.csv"
@@ -238,6 +239,7 @@ def test_attitude(a):
     rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
     check(rc_fw == 0, f"firmware exit status 0 after SIGTERM (got {rc_fw})")
     check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    check_trigger(a, run)
     name = run.name()
     hil = [r for r in read_csv(os.path.join(out, name + ".csv")) if r["t"] <= dur]
     pure = read_csv(os.path.join(pure_dir, name + ".csv"))
@@ -342,17 +344,98 @@ def test_drills(a):
             check(all(not any(cs.cmd_list(x["msg"])) for x in later), "and the commands stay zero (disarmed)")
 
 
-def test_latency(a):
-    out = os.path.join(a.workdir, "latency")
-    run = Run(a, out, operator=True)
-    check(run.wait_armed(), "the simulator armed the firmware")
+def check_trigger(a, run):
+    """The firmware's stop line: in mru mode nearly every cycle ran on a sample (the fallback timer
+    only before the simulator's first telegram and after its last one)."""
+    stop = next((l for l in run.fw_err if "stopped" in l), "")
+    m = re.search(r"(\d+) cycles \((\d+) on a sample, (\d+) on the fallback timer\)", stop)
+    check(m is not None, f"the firmware's stop line reports its cycles ({stop.strip()!r})")
+    if m is None:
+        return
+    n, on_sample, fallback = (int(g) for g in m.groups())
+    print(f"MEASURED trigger {a.trigger}: {n} cycles, {on_sample} on a sample, {fallback} on the fallback timer",
+          flush=True)
+    if a.trigger == "mru":
+        check(on_sample >= 0.97 * n, f"...trigger mru: >= 97 % of the cycles ran on a sample ({on_sample} of {n})")
+    else:
+        check(on_sample == 0 and fallback == 0, "...trigger timer: every cycle on the timer")
+
+
+def latency_run(a, trigger, load=False):
+    """One latency run; returns (p50, p99, max, n) of telegram last byte -> its RawCommand [ms]."""
+    out = os.path.join(a.workdir, "latency_" + trigger + ("_load" if load else ""))
+    run = Run(a, out, operator=True, trigger=trigger)
+    check(run.wait_armed(), f"[{trigger}] the simulator armed the firmware")
+    stop_load = threading.Event()
+    loaders = []
+    if load:
+        # Everything else the loop services, busy at once: MAVLink datagrams from the GCS sysid
+        # (heartbeats and PARAM_REQUEST_LISTs, far beyond the per-cycle budget) and `status` on
+        # the command socket at 50 Hz. They are serviced after the cycle's command.
+        def mavlink_flood():
+            from pymavlink.dialects.v20 import ardupilotmega as mav
+            m = mav.MAVLink(None, srcSystem=255, srcComponent=190)
+            pkts = [m.heartbeat_encode(6, 8, 0, 0, 4).pack(m), m.param_request_list_encode(1, 1).pack(m)]
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            k = 0
+            while not stop_load.is_set():
+                for _ in range(200):
+                    s.sendto(pkts[k % 2], ("127.0.0.1", 14550))
+                    k += 1
+                time.sleep(0.002)
+            s.close()
+
+        def status_poll():
+            while not stop_load.is_set():
+                try:
+                    command(run.sock, "status", timeout=1.0)
+                except OSError:
+                    pass
+                time.sleep(0.02)
+        loaders = [threading.Thread(target=f, daemon=True) for f in (mavlink_flood, status_poll)]
+        for t in loaders:
+            t.start()
     rc_sim, rc_fw, frames = run.stop(sim_timeout=run.duration() + 60)
+    stop_load.set()
+    for t in loaders:
+        t.join(timeout=5)
     line = next((l for l in run.lines if "latency" in l), "")
-    print("LATENCY: " + line, flush=True)
+    label = trigger + (" + load" if load else "")
+    print(f"LATENCY [{label}]: " + line, flush=True)
     m = re.search(r"p50 ([0-9.]+) ms p99 ([0-9.]+) ms max ([0-9.]+) ms over (\d+)", line)
-    check(m is not None and int(m.group(4)) > 0, "telegrams answered by RawCommands")
+    check(m is not None and int(m.group(4)) > 0, f"[{label}] telegrams answered by RawCommands")
     stops = [l for l in run.fw_err if "stopped" in l]
-    print("firmware: " + (stops[0] if stops else "(no stop line)"), flush=True)
+    print(f"firmware [{label}]: " + (stops[0].strip() if stops else "(no stop line)"), flush=True)
+    if trigger == "timer":
+        timer_split(run, out)
+    return tuple(float(g) for g in m.groups()[:3]) + (int(m.group(4)),) if m else None
+
+
+def test_latency(a):
+    """Both triggers in one VM boot, then mru with the loop's other services loaded."""
+    rows = {}
+    for trigger, load in (("timer", False), ("mru", False), ("mru", True)):
+        rows[(trigger, load)] = latency_run(a, trigger, load)
+    for (trigger, load), r in rows.items():
+        if r:
+            print(f"MEASURED latency {trigger}{' + load' if load else ''}: p50 {r[0]:.2f} ms p99 {r[1]:.2f} ms "
+                  f"max {r[2]:.2f} ms over {r[3]} telegrams", flush=True)
+    # Asserted: the phase is gone. In qemu TCG the firmware's own wake-up -> command (its stop
+    # line) is 1.0-1.5 ms and the pty's wake-up ~0.5 ms, so p50 <= 3 ms (the timer trigger's
+    # p50 is its phase, 0-20 ms). The tail is the emulator's (p99 5-22 ms between runs of the
+    # same build), so it is reported, not asserted; so is the issue's goal (p50 <= 1 ms,
+    # p99 <= 5 ms even in TCG; README, "Latency").
+    for load in (False, True):
+        r = rows[("mru", load)]
+        label = "trigger mru" + (" with MAVLink flood + status polling" if load else "")
+        check(r is not None and r[0] <= 3.0, f"{label}: p50 <= 3 ms ({r})")
+        if r is not None:
+            goal = r[0] <= 1.0 and r[1] <= 5.0
+            print(f"GOAL {label} p50 <= 1 ms and p99 <= 5 ms: {'met' if goal else 'NOT met'} "
+                  f"(p50 {r[0]:.2f} ms, p99 {r[1]:.2f} ms)", flush=True)
+
+
+def timer_split(run, out):
     # Without the phase. The firmware wakes on its own CLOCK_MONOTONIC grid of 20 ms deadlines (a
     # late cycle is skipped, the grid never shifts), so its RawCommands arrive at grid + delta, delta
     # = wake-up latency + cycle + the way through vcan0 (>= 0, mostly small). The grid's phase: the
@@ -451,7 +534,7 @@ def sleep_until_scen(run, t_s):
 
 def test_case_vi(a):
     """The paper's Case VI through the real interfaces vs the same file in pure simulation."""
-    out = os.path.join(a.workdir, "case_vi")
+    out = os.path.join(a.workdir, "case_vi" + ("" if a.trigger == "mru" else "_" + a.trigger))
     pure_dir = os.path.join(out, "pure")
     paper_dir = os.path.join(out, "paper")
     subprocess.run([a.rov_sim, "scenario", a.scenario, "--out", pure_dir, "--no-plot"], check=True,
@@ -732,6 +815,8 @@ def main():
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--can-scenarios", required=True)
     ap.add_argument("--workdir", required=True)
+    ap.add_argument("--trigger", choices=["mru", "timer"], default="mru",
+                    help="the firmware's [firmware] trigger (latency runs both)")
     a = ap.parse_args()
     if not os.path.exists("/sys/class/net/vcan0"):
         print("SKIP: no vcan0 here (run through tests/vcan/with_vcan.sh)")

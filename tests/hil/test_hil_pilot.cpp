@@ -4,6 +4,7 @@
 // The packets themselves are decoded by pymavlink in pilot_pymavlink.py.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <iterator>
@@ -20,7 +21,8 @@ using rov::sim::hil::PilotSchedule;
 using rov::sim::hil::PilotSpec;
 
 std::string write_tmp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  // The process id keeps test cases that ctest runs in parallel off each other's files.
+  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "-" + name;
   std::ofstream(path) << text;
   return path;
 }

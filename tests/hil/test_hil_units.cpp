@@ -2,6 +2,7 @@
 // the firmware's own parser, hal/mru), the ESC side's RawCommand handling and command ->
 // thrust mapping, and the [[fault]] loader's errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -198,7 +199,8 @@ TEST(HilEsc, StatusFramesDecode) {
 }
 
 std::string write_tmp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  // The process id keeps test cases that ctest runs in parallel off each other's files.
+  const std::string path = ::testing::TempDir() + std::to_string(::getpid()) + "-" + name;
   std::ofstream(path) << text;
   return path;
 }

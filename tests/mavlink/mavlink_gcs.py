@@ -768,16 +768,18 @@ def test_robustness(a):
     # The emulated VM alone misses 1-2 % of the periods (e.g. 37 of 2366 cycles in the gcs test's run).
     check(cyc > 0 and bad_cycles <= 0.05 * cyc, f"flood: overruns + missed periods +{bad_cycles} over {cyc} cycles "
           "(<= 5 %; the VM alone misses 1-2 %)")
-    # The loop's wake-up latency during the flood, per cycle from the telemetry log; its time base is
+    # The loop's latency during the flood, per cycle from the telemetry log; its time base is
     # aligned to the wall clock at the last row (written at the firmware's stop).
     lat = flood_latency(os.path.join(a.workdir, "telemetry.csv"), rig, flood)
     if lat:
         lat.sort()
         p99 = lat[int(0.99 * (len(lat) - 1))]
-        print(f"MEASURED flood wake-up latency over {len(lat)} cycles: p50 {lat[len(lat) // 2]:.0f} us, p99 "
-              f"{p99:.0f} us, max {lat[-1]:.0f} us; firmware's cumulative wake_p99_us {s1.get('wake_p99_us')}",
-              flush=True)
-        check(p99 <= 20000, f"flood: wake-up latency p99 {p99:.0f} us <= 20 000 us (one period)")
+        print(f"MEASURED flood loop latency over {len(lat)} cycles: p50 {lat[len(lat) // 2]:.0f} us, p99 "
+              f"{p99:.0f} us, max {lat[-1]:.0f} us; firmware's cumulative sample_cmd_p99_us "
+              f"{s1.get('sample_cmd_p99_us')} wake_p99_us {s1.get('wake_p99_us')}", flush=True)
+        # The column is the wake-up latency (trigger timer) or the sample -> command latency
+        # (trigger mru, the default; telemetry.hpp): either way the loop answers within a period.
+        check(p99 <= 20000, f"flood: loop latency p99 {p99:.0f} us <= 20 000 us (one period)")
     else:
         check(False, "telemetry rows over the flood")
     pre = raw.window(flood["t0"] + 0.3, flood["fwd"] - 0.05)

@@ -2,7 +2,8 @@
 # Checks rov-firmware .deb packages (firmware/packaging/) without installing them on this
 # machine: control fields and Depends against the binary, the file list and modes, the
 # conffiles, the maintainer scripts, the systemd unit (content, `systemd-analyze verify`,
-# `systemd-analyze security`), the sysusers user, a real `dpkg --root` install and purge
+# `systemd-analyze security`), the logrotate snippet (`logrotate -d` when logrotate is
+# installed), the sysusers user, a real `dpkg --root` install and purge
 # into a scratch root, and the packaged binary run under qemu user-mode emulation with the
 # scratch root as its file system (`--version` names the commit, `--check-config` passes on
 # the shipped /etc configuration).
@@ -15,6 +16,7 @@
 # Prints one PASS/FAIL line per check; exits 1 on any FAIL, 2 on bad usage.
 # Scratch roots: $ROV_PKG_TEST_DIR (default build-pkg-test/ in the repository), wiped first.
 # Needs: dpkg, binutils (readelf), systemd (systemd-analyze, systemd-sysusers), qemu-user-static;
+# logrotate optional (its check is skipped without it);
 # root for the dpkg --root install and the chroot (else a user namespace, else qemu -L).
 set -uo pipefail
 cd "$(dirname "$0")/../.." || exit 2
@@ -60,6 +62,8 @@ fi
 
 # The file list of the package, directories included (dpkg-deb -c names, without "./").
 expected_files="etc/
+etc/logrotate.d/
+etc/logrotate.d/rov-firmware
 etc/rov-firmware/
 etc/rov-firmware/rov_firmware.toml
 lib/
@@ -77,12 +81,21 @@ usr/share/rov-firmware/
 usr/share/rov-firmware/vehicles/
 usr/share/rov-firmware/vehicles/bluerov2_heavy.toml"
 cfg=/etc/rov-firmware/rov_firmware.toml
+logrotate_conf=/etc/logrotate.d/rov-firmware
 unit_path=lib/systemd/system/rov-firmware.service
 
 # `systemd-analyze verify` of a unit file: passes only on exit 0 AND no output at all (it
 # reports unknown keys and bad values as warnings and still exits 0).
 verify_unit() {  # <unit file> <log>
   systemd-analyze verify --man=no "$1" > "$2" 2>&1 && ! [ -s "$2" ]
+}
+
+# `logrotate -d` (debug: parses the snippet and plans the rotation, changes nothing): passes
+# only on exit 0 AND no "error:" line (an unknown directive is an error line, exit 0 still).
+logrotate_parses() {  # <snippet> <log>
+  local state
+  state=$(dirname "$2")/logrotate.state
+  logrotate -d -s "$state" "$1" > "$2" 2>&1 && ! grep -q '^error:' "$2"
 }
 
 # Value of a unit directive (last assignment wins, as in systemd), "" when absent.
@@ -183,7 +196,8 @@ test_deb() {
   # --- control members ---
   mkdir -p "$d/control"
   dpkg-deb -e "$deb" "$d/control"
-  check "conffiles is exactly $cfg" test "$(cat "$d/control/conffiles")" = "$cfg"
+  check "conffiles is exactly $cfg and $logrotate_conf" \
+    test "$(sort "$d/control/conffiles")" = "$(printf '%s\n' "$cfg" "$logrotate_conf" | sort)"
   check "every file under /etc is a conffile" \
     diff <(grep -v '/$' <<< "$expected_files" | sed -n 's|^etc/|/etc/|p' | sort) <(sort "$d/control/conffiles")
   local s
@@ -203,10 +217,11 @@ test_deb() {
   check "dpkg -x: /usr/bin/rov_firmware is an executable regular file" test -f "$root/usr/bin/rov_firmware" -a -x "$root/usr/bin/rov_firmware"
   check "dpkg -x: modes of the installed files" \
     test "$(stat -c '%a %n' "$root/usr/bin/rov_firmware" "$root$cfg" "$root/$unit_path" \
-      "$root/usr/lib/sysusers.d/rov-firmware.conf" | sed "s| $root| |")" = "755 /usr/bin/rov_firmware
+      "$root/usr/lib/sysusers.d/rov-firmware.conf" "$root$logrotate_conf" | sed "s| $root| |")" = "755 /usr/bin/rov_firmware
 644 $cfg
 644 /$unit_path
-644 /usr/lib/sysusers.d/rov-firmware.conf"
+644 /usr/lib/sysusers.d/rov-firmware.conf
+644 $logrotate_conf"
 
   # --- the binary ---
   local bin=$root/usr/bin/rov_firmware
@@ -310,6 +325,28 @@ test_deb() {
   local src=$?
   check "systemd-analyze security: $(grep -o 'exposure level for [^:]*: [0-9.]*' "$d/verify/security.log" | sed 's/.*: //') <= 2.5" test $src -eq 0
 
+  # --- the logrotate snippet: the telemetry log, SIGHUP to the main process afterwards ---
+  local lr=$root$logrotate_conf
+  check "logrotate: the snippet rotates the shipped config's telemetry log $log" grep -qx "$log {" "$lr"
+  check "logrotate: postrotate sends SIGHUP to the main process of rov-firmware.service, never fails" \
+    grep -qx ' *systemctl kill --kill-whom=main -s HUP rov-firmware.service >/dev/null 2>&1 || true' "$lr"
+  if command -v logrotate > /dev/null 2>&1; then
+    mkdir -p "$d/logrotate"
+    if logrotate_parses "$lr" "$d/logrotate/ok.log"; then
+      pass "logrotate -d $logrotate_conf: exit 0, no errors"
+    else
+      fail "logrotate -d $logrotate_conf: $(head -c 2000 "$d/logrotate/ok.log")"
+    fi
+    check "logrotate -d: $log daily, 14 kept" \
+      grep -Eq "^rotating pattern: $log +after 1 days \(14 rotations\)\$" "$d/logrotate/ok.log"
+    # Negative control: the same check must reject a misspelt directive.
+    sed 's/^\( *\)delaycompress$/\1delaycompres/' "$lr" > "$d/logrotate/typo"
+    check "negative control: the logrotate check rejects a snippet with a misspelt directive" \
+      not logrotate_parses "$d/logrotate/typo" "$d/logrotate/typo.log"
+  else
+    echo "SKIP [$pkg] logrotate -d of $logrotate_conf (logrotate not installed)"
+  fi
+
   # --- the service user: the package's postinst (DPKG_ROOT mode) in a scratch root ---
   local ur=$d/users
   mkdir -p "$ur/etc" "$ur/usr/lib/sysusers.d"
@@ -343,9 +380,10 @@ test_deb() {
     else
       fail "dpkg --root -i: $(tail -n 5 "$d/dpkg-install.log")"
     fi
-    check "dpkg --root: installed, conffile registered, user rov created" \
+    check "dpkg --root: installed, conffiles registered, user rov created" \
       bash -c "\"\$@\" -s rov-firmware > '$d/dpkg-status.txt' 2>&1 && grep -q '^Status: install ok installed' '$d/dpkg-status.txt' &&
-               grep -q '^ $cfg [0-9a-f]\\{32\\}' '$d/dpkg-status.txt' && grep -q '^rov:' '$dr/etc/passwd' && [ -x '$dr/usr/bin/rov_firmware' ]" \
+               grep -q '^ $cfg [0-9a-f]\\{32\\}' '$d/dpkg-status.txt' && grep -q '^ $logrotate_conf [0-9a-f]\\{32\\}' '$d/dpkg-status.txt' &&
+               grep -q '^rov:' '$dr/etc/passwd' && [ -x '$dr/usr/bin/rov_firmware' ]" \
       _ "${dpkg_r[@]}"
     if "${dpkg_r[@]}" -P rov-firmware > "$d/dpkg-purge.log" 2>&1; then
       pass "dpkg --root -P purges"
@@ -353,7 +391,7 @@ test_deb() {
       fail "dpkg --root -P: $(tail -n 5 "$d/dpkg-purge.log")"
     fi
     check "dpkg --root: after purge no package file and no conffile is left" \
-      bash -c "! [ -e '$dr/usr/bin/rov_firmware' ] && ! [ -e '$dr$cfg' ] && ! [ -e '$dr/$unit_path' ]"
+      bash -c "! [ -e '$dr/usr/bin/rov_firmware' ] && ! [ -e '$dr$cfg' ] && ! [ -e '$dr$logrotate_conf' ] && ! [ -e '$dr/$unit_path' ]"
   else
     echo "SKIP [$pkg] dpkg --root install/purge (needs root)"
   fi

@@ -20,8 +20,20 @@ rov_add_gtest(test_config LABEL unit SOURCES config/test_config_errors.cpp confi
 target_compile_definitions(test_config PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 rov_add_gtest(test_firmware LABEL unit SOURCES firmware/test_firmware.cpp firmware/test_sd_notify.cpp
-  firmware/test_motor_test.cpp LIBS rov_firmware_lib)
+  firmware/test_motor_test.cpp firmware/test_telemetry_rotation.cpp LIBS rov_firmware_lib)
 target_compile_definitions(test_firmware PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rov_add_gtest(test_cycle_scheduler LABEL unit SOURCES firmware/test_cycle_scheduler.cpp LIBS rov_firmware_lib)
+
+# The sample -> frames path (MRU parse, controller step + allocation, DroneCAN frames; the fixture
+# of tests/bench/bench_sample_path) allocates nothing per cycle (alloc_counter.cpp: its own binary).
+if(TARGET rov_hal_linux_can AND TARGET rov_mru)
+  rov_add_gtest(test_sample_path_alloc LABEL unit
+    SOURCES firmware/test_sample_path_alloc.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+    LIBS rov_firmware_lib rov_mru rov_hal_linux_can rov_hal_linux_serial)
+  target_include_directories(test_sample_path_alloc PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
+                                                            ${PROJECT_SOURCE_DIR}/tests/bench)
+  target_compile_definitions(test_sample_path_alloc PRIVATE ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # --version's commit is refreshed at build time, and only when it changed
 # (firmware/cmake/git_version.cmake against a scratch git repository).

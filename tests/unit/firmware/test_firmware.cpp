@@ -421,7 +421,8 @@ TEST(FirmwareApp, StatusReportsEscTelemetry) {
 }
 
 TEST(Telemetry, NothingLostAtACleanStop) {
-  const std::string path = std::filesystem::temp_directory_path() / "rov_telemetry_test.csv";
+  const std::string path =
+      std::filesystem::temp_directory_path() / ("rov_telemetry_test-" + std::to_string(::getpid()) + ".csv");
   std::filesystem::remove(path);
   {
     rov::fw::TelemetryLog log;
@@ -449,7 +450,8 @@ TEST(Telemetry, NothingLostAtACleanStop) {
 }
 
 TEST(Telemetry, AFullRingDropsAndCountsInsteadOfBlocking) {
-  const std::string path = std::filesystem::temp_directory_path() / "rov_telemetry_full.csv";
+  const std::string path =
+      std::filesystem::temp_directory_path() / ("rov_telemetry_full-" + std::to_string(::getpid()) + ".csv");
   std::filesystem::remove(path);
   rov::fw::TelemetryLog log;
   ASSERT_EQ(log.start(path, 0), "");

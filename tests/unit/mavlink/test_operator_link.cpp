@@ -225,6 +225,30 @@ TEST(OperatorLink, DrainsBatchesUpToTheCycleBudget) {
   EXPECT_EQ(port.heartbeats, 20);
 }
 
+TEST(OperatorLink, TheLoopsTimeBudgetEndsReceivingAfterABatch) {
+  rov::fw::MavlinkConfig cfg;
+  cfg.rx_budget = 100;
+  fake::Port port;
+  port.st = fake::sample_state();
+  fake::Transport tr;
+  tr.budget = 4;
+  rov::fw::OperatorLink link{cfg, port, tr, "1.2.3", "abcdef0123"};
+  mavtest::Packer gcs;
+  for (int i = 0; i < 20; ++i) tr.inbox.push_back(gcs.heartbeat());
+  // The predicate says the budget is spent after the second batch.
+  struct Budget {
+    int asked = 0;
+    static bool spent(const void* self) { return ++const_cast<Budget*>(static_cast<const Budget*>(self))->asked >= 2; }
+  } budget;
+  link.service(1'000'000'000, &Budget::spent, &budget);
+  EXPECT_EQ(port.heartbeats, 8) << "two batches of 4, then the time budget";
+  EXPECT_EQ(budget.asked, 2);
+  EXPECT_EQ(link.counters().rx_time_budget, 1U);
+  link.service(1'020'000'000);  // no budget: up to rx_budget
+  EXPECT_EQ(port.heartbeats, 20);
+  EXPECT_EQ(link.counters().rx_time_budget, 1U);
+}
+
 TEST(OperatorLink, UnknownCommandIsUnsupported) {
   Rig r;
   r.deliver(r.gcs.heartbeat());

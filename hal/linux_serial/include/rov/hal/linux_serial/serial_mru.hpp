@@ -8,8 +8,9 @@
 // at cfmakeraw's 1 and VTIME at 0: with O_NONBLOCK an empty line then reads as EAGAIN,
 // so a 0-byte read really means a hang-up (VMIN = 0 would make it mean "no data").
 //
-// Threading and timing: single-threaded. service(now_ns) is called once per loop cycle,
-// never blocks (poll with a 0 timeout), reads until EAGAIN (at most
+// Threading and timing: single-threaded. service(now_ns) is called on every wake-up of
+// the loop (the firmware's mru trigger waits for fd() to be readable; the timer trigger
+// calls it once per cycle), never blocks (poll with a 0 timeout), reads until EAGAIN (at most
 // max_bytes_per_service), and feeds the bytes to rov::mru::MruParser. Every byte read in
 // one service() call gets one stamp, CLOCK_MONOTONIC taken when poll() reported data
 // ("wake-up"), so a stamp lags the last byte's arrival by at most the time since the
@@ -57,6 +58,9 @@
 //    A telegram with no valid attitude field at all (all empty or out of range) is not a
 //    sample: counted as unusable, nothing published.
 //
+// The telegram -> sample rules above are implemented by the pure SampleAssembler
+// (sample_assembler.hpp), which SerialMru feeds.
+//
 // Memory: every buffer is a member; service() and read() do not allocate.
 #pragma once
 
@@ -66,17 +70,12 @@
 #include <string>
 
 #include "rov/hal/hal.hpp"
+#include "rov/hal/linux_serial/sample_assembler.hpp"
 #include "rov/mru/mru_parser.hpp"
 #include "rov/mru/types.hpp"
 #include "rov/mru/yaw_rate_estimator.hpp"
 
 namespace rov::hal::linux_serial {
-
-/// Frame of the $PSXN,24 roll/pitch/yaw rates (see the file comment).
-enum class RateFrame : std::uint8_t {
-  kBody = 0,   ///< body angular rates p, q, r: passed through
-  kEuler = 1,  ///< Euler-angle rates: converted to body rates with the 23's roll and pitch
-};
 
 struct SerialMruConfig {
   std::string device_path;  ///< e.g. /dev/ttyUSB0 or a simulator's pty symlink
@@ -98,16 +97,6 @@ struct SerialMruConfig {
   /// Upper bound on the bytes one service() call reads (a flooding writer cannot hold
   /// the loop); the rest is read on the next call.
   std::size_t max_bytes_per_service = 65536;
-};
-
-/// Heave from the MRU, kept apart from MotionSample (see the file comment).
-struct HeaveSample {
-  std::int64_t stamp_ns = 0;       ///< stamp of the telegram that gave heave_m
-  std::int64_t rate_stamp_ns = 0;  ///< stamp of the $PSXN,24 that gave heave_rate_m_s
-  double heave_m = 0.0;            ///< positive down (EM3000 wire "positive up" is negated)
-  double heave_rate_m_s = 0.0;     ///< $PSXN,24 vertical velocity, positive down
-  bool heave_valid = false;
-  bool heave_rate_valid = false;
 };
 
 struct SerialMruCounters {
@@ -147,10 +136,14 @@ class SerialMru final : public rov::hal::MotionSensor {
 
   rov::hal::Status read(rov::hal::MotionSample& out) override;
 
+  /// A sample published and not yet taken by read() (kOk or kInvalid): true and its stamp.
+  /// The sensor-synchronous loop runs a cycle when this turns true.
+  [[nodiscard]] bool pending_sample(std::int64_t& stamp_ns) const { return assembler_.pending(&stamp_ns); }
+
   /// Latest heave (and vertical velocity), whatever read() returned.
-  [[nodiscard]] const HeaveSample& heave() const { return heave_; }
+  [[nodiscard]] const HeaveSample& heave() const { return assembler_.heave(); }
   /// Decoded telegram behind the last published sample (qualities, raw EM3000 status).
-  [[nodiscard]] const rov::mru::MruSample& last_telegram() const { return last_telegram_; }
+  [[nodiscard]] const rov::mru::MruSample& last_telegram() const { return assembler_.last_telegram(); }
 
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
   /// The open file descriptor (-1 when closed), for a loop that wants to poll on it.
@@ -172,8 +165,7 @@ class SerialMru final : public rov::hal::MotionSensor {
   /// Reads until EAGAIN or the byte budget. False: hang-up / read error.
   bool drain(std::int64_t stamp_ns);
   void feed(const std::uint8_t* data, std::size_t n, std::int64_t stamp_ns);
-  void handle(const rov::mru::MruSample& s);
-  void handle_attitude(const rov::mru::MruSample& s);
+  void sync_counters();
   void set_error(const char* what, int err);
 
   SerialMruConfig config_;
@@ -186,15 +178,7 @@ class SerialMru final : public rov::hal::MotionSensor {
   int fd_ = -1;
 
   rov::mru::MruParser parser_;
-  rov::mru::YawRateEstimator yaw_rate_{};
-  rov::mru::MruSample last24_{};
-  bool have24_ = false;
-
-  rov::hal::MotionSample latest_{};
-  rov::hal::Status latest_status_ = rov::hal::Status::kNoData;
-  bool fresh_ = false;
-  rov::mru::MruSample last_telegram_{};
-  HeaveSample heave_{};
+  SampleAssembler assembler_;  ///< telegrams -> samples (the pure part)
 
   SerialMruCounters counters_{};
   std::array<std::uint8_t, kReadChunk> buf_{};
