@@ -287,7 +287,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
   const fw::LatencyHistogram& lat = by_sample ? st.sample_to_command : st.wake;
   std::fprintf(stderr,
                "rov_firmware: stopped (zero command %s); %llu cycles (%llu on a sample, %llu on the fallback timer), "
-               "%llu overruns, %llu missed periods, %s p50 %lld us p99 %lld us max %lld us; log %llu records, %llu "
+               "%llu overruns, %llu missed periods, %s p50 %lld us p99 %lld us max %lld us (serial read and parse p50 "
+               "%lld us p99 %lld us); log %llu records, %llu "
                "dropped; can: %llu commands sent, %llu transfers dropped (%llu partly sent), %llu ENOBUFS, %llu "
                "EAGAIN, %llu rx overflow\n",
                zero == hal::Status::kOk ? "sent" : "NOT sent", static_cast<unsigned long long>(st.cycles),
@@ -296,6 +297,8 @@ int run(const rov::fw::FirmwareConfig& cfg) {
                by_sample ? "sample->command latency" : "wake latency",
                static_cast<long long>(lat.percentile_ns(0.5) / 1000),
                static_cast<long long>(lat.percentile_ns(0.99) / 1000), static_cast<long long>(lat.max_ns() / 1000),
+               static_cast<long long>(st.sample_service.percentile_ns(0.5) / 1000),
+               static_cast<long long>(st.sample_service.percentile_ns(0.99) / 1000),
                static_cast<unsigned long long>(log.written()), static_cast<unsigned long long>(log.dropped()),
                static_cast<unsigned long long>(bus.counters().tx.raw_commands),
                static_cast<unsigned long long>(bus.counters().tx.dropped_transfers),

@@ -172,6 +172,7 @@ CycleStart CycleScheduler::next() {
         c.t_ns = stamp < wake ? stamp : wake;
         c.on_sample = true;
         c.latency_ns = wake - c.t_ns;
+        stats_.sample_service.record(clock_.now_ns() - c.t_ns);
         break;
       }
       if (wake >= fallback_ns_) {

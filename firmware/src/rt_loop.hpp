@@ -96,6 +96,7 @@ struct LoopStats {
   std::uint64_t early_samples = 0;     ///< samples held because the previous cycle was < half a period ago
   std::uint64_t partial_wakes = 0;     ///< wake-ups on serial data that completed no sample
   LatencyHistogram sample_to_command;  ///< sample stamp -> command handed to the bus
+  LatencyHistogram sample_service;     ///< of that: the wake-up's serial read and parse (source service())
 };
 
 /// Deadline arithmetic of the loop: wait() sleeps to the next deadline and returns the wake

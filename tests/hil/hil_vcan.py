@@ -38,30 +38,9 @@ import tempfile
 import threading
 import time
 
-SKIP = 77
-failures = []
-
-
-def check(cond, what):
-    print(("PASS: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-    return cond
-
-
-def command(sock_path, line, timeout=5.0):
-    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-    s.settimeout(timeout)
-    s.connect(sock_path)
-    s.sendall((line + "\n").encode())
-    buf = b""
-    while not buf.endswith(b"\n"):
-        chunk = s.recv(4096)
-        if not chunk:
-            break
-        buf += chunk
-    s.close()
-    return buf.decode().strip()
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+import rovtest  # noqa: E402  (shared with hil_pilot.py, so their checks land in one verdict)
+from rovtest import SKIP, check, command  # noqa: E402
 
 
 def controller_text(scenario):
@@ -823,8 +802,7 @@ def main():
         return SKIP
     {"attitude": test_attitude, "drills": test_drills, "latency": test_latency, "case_vi": test_case_vi,
      "faults": test_faults}[a.test](a)
-    print(f"{'FAILED: ' + '; '.join(failures) if failures else 'all checks passed'}")
-    return 1 if failures else 0
+    return rovtest.finish()
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
-"""Small helpers shared by the Python test peers (new scripts use these; the older scripts keep
-their own copies):
+"""Small helpers shared by the Python test peers (tests/vcan/firmware/firmware_on_vcan.py,
+tests/hil/hil_vcan.py and hil_pilot.py, tests/mavlink/mavlink_gcs.py):
 
   check(cond, what) / failures / finish()   PASS:/FAIL: lines, exit status
   nmea(body)                                NMEA 0183 sentence with its XOR checksum
@@ -156,6 +156,16 @@ class Mru:
                 self.p.wait()
 
 
+def high_priority_preexec():
+    """preexec_fn of the firmware (and of a load generator whose offered rate a test asserts):
+    die_with_parent(), and as root (the VM) nice -10, over the test's observers (the deployed
+    firmware runs SCHED_FIFO 80; tests/hil/hil_vcan.py runs the simulator and the firmware the
+    same way), so a busy observer neither stretches the firmware's cycles nor throttles the load."""
+    die_with_parent()
+    if os.geteuid() == 0:
+        os.nice(-10)
+
+
 def die_with_parent():
     """preexec_fn: the child gets SIGTERM when this test process dies (a ctest timeout kills the test
     script with SIGKILL; a firmware left running would keep vcan0 and its UDP port busy)."""
@@ -219,7 +229,7 @@ protocol = "psxn"
             raise RuntimeError(f"esc node did not start: {line!r}")
         self.err = []
         self.fw = subprocess.Popen([firmware, "--config", self.cfg], stderr=subprocess.PIPE, text=True,
-                                   preexec_fn=die_with_parent)
+                                   preexec_fn=high_priority_preexec)
         threading.Thread(target=self._read_err, daemon=True).start()
 
     def _read_err(self):

@@ -117,6 +117,7 @@ TEST(CycleScheduler, MruTriggerRunsOnEachSampleAsItArrives) {
   EXPECT_EQ(st.sample_to_command.percentile_ns(0.99), 110'000);
   EXPECT_EQ(st.sample_to_command.max_ns(), kWork / 4);
   EXPECT_EQ(st.wake.count(), 0U) << "no timer wake-ups while samples come";
+  EXPECT_EQ(st.sample_service.count(), 100U) << "the serial read and parse of each sample cycle";
 }
 
 TEST(CycleScheduler, APartialTelegramWakesButRunsNoCycle) {

@@ -16,31 +16,15 @@ Checks (exit 0 pass, 1 fail, 77 skip without vcan0):
     holds one row per cycle.
 """
 import argparse
-import math
 import os
 import re
-import socket
 import subprocess
 import sys
 import threading
 import time
 
-SKIP = 77
-failures = []
-
-
-def check(cond, what):
-    print(("PASS: " if cond else "FAIL: ") + what, flush=True)
-    if not cond:
-        failures.append(what)
-    return cond
-
-
-def nmea(body):
-    cs = 0
-    for ch in body.encode():
-        cs ^= ch
-    return f"${body}*{cs:02X}\r\n".encode()
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "support"))
+from rovtest import SKIP, check, command, finish, nmea  # noqa: E402
 
 
 class Mru(threading.Thread):
@@ -69,29 +53,6 @@ class Mru(threading.Thread):
             except OSError:
                 pass
             time.sleep(max(0.0, next_t - time.monotonic()))
-
-
-def command(sock_path, line, timeout=5.0):
-    for attempt in range(50):  # the file exists from bind(); listen() follows an instant later
-        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        s.settimeout(timeout)
-        try:
-            s.connect(sock_path)
-            break
-        except (ConnectionRefusedError, FileNotFoundError):
-            s.close()
-            time.sleep(0.1)
-    else:
-        raise RuntimeError("command socket refuses connections")
-    s.sendall((line + "\n").encode())
-    buf = b""
-    while not buf.endswith(b"\n"):
-        chunk = s.recv(4096)
-        if not chunk:
-            break
-        buf += chunk
-    s.close()
-    return buf.decode().strip()
 
 
 def main():
@@ -271,8 +232,7 @@ restoring_moment = [0.5, 0.5, 0.5]
     check(last is not None and all(v == 0 for v in cs.cmd_list(last["msg"])), "last RawCommand on the bus is zero")
     rows = sum(1 for _ in open(os.path.join(wd, "telemetry.csv"))) - 1
     check(rows == cycles, f"telemetry rows {rows} == loop cycles {cycles} (nothing lost)")
-    print(f"{'FAILED: ' + '; '.join(failures) if failures else 'all checks passed'}")
-    return 1 if failures else 0
+    return finish()
 
 
 if __name__ == "__main__":
