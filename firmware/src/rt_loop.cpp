@@ -48,6 +48,25 @@ timespec to_timespec(std::int64_t t_ns) {
   ts.tv_nsec = static_cast<long>(t_ns % 1'000'000'000);
   return ts;
 }
+
+/// Books a cycle's work (wake to end) in `st`; true if it overran (> 120 % of the period).
+bool book_work(LoopStats& st, std::int64_t wake_ns, std::int64_t end_ns, std::int64_t period_ns) {
+  const std::int64_t work = end_ns - wake_ns;
+  ++st.cycles;
+  if (work > st.max_cycle_ns) st.max_cycle_ns = work;
+  const bool overrun = work * 10 > period_ns * 12;
+  if (overrun) ++st.overruns;
+  return overrun;
+}
+
+/// Moves `deadline_ns` past `end_ns` by whole periods, counting each one skipped: the next
+/// cycle starts on the period grid after now, never a burst of catch-up cycles.
+void skip_past(std::int64_t& deadline_ns, std::int64_t end_ns, std::int64_t period_ns, LoopStats& st) {
+  if (deadline_ns > end_ns) return;
+  const std::int64_t behind = (end_ns - deadline_ns) / period_ns + 1;
+  st.missed_periods += static_cast<std::uint64_t>(behind);
+  deadline_ns += behind * period_ns;
+}
 }  // namespace
 
 MonotonicClock::~MonotonicClock() {
@@ -80,12 +99,7 @@ bool MonotonicClock::wait_readable_until_ns(int fd, std::int64_t t_ns) {
     }
   }
   // No timerfd: ppoll with the time remaining to the absolute deadline.
-  const std::int64_t left = t_ns - now_ns();
-  timespec rel{};
-  if (left > 0) {
-    rel.tv_sec = static_cast<time_t>(left / 1'000'000'000);
-    rel.tv_nsec = static_cast<long>(left % 1'000'000'000);
-  }
+  const timespec rel = to_timespec(t_ns - now_ns());
   const int r = ::ppoll(p, 1, &rel, nullptr);
   return r > 0 && fd >= 0 && p[0].revents != 0;
 }
@@ -99,18 +113,9 @@ std::int64_t PeriodicScheduler::wait() {
 
 bool PeriodicScheduler::end_cycle(std::int64_t wake_ns) {
   const std::int64_t end = clock_.now_ns();
-  const std::int64_t work = end - wake_ns;
-  ++stats_.cycles;
-  if (work > stats_.max_cycle_ns) stats_.max_cycle_ns = work;
-  const bool overrun = work * 10 > period_ns_ * 12;
-  if (overrun) ++stats_.overruns;
+  const bool overrun = book_work(stats_, wake_ns, end, period_ns_);
   next_ns_ += period_ns_;
-  if (next_ns_ <= end) {
-    // Skip every deadline already past: the next cycle starts on the period grid after now.
-    const std::int64_t behind = (end - next_ns_) / period_ns_ + 1;
-    stats_.missed_periods += static_cast<std::uint64_t>(behind);
-    next_ns_ += behind * period_ns_;
-  }
+  skip_past(next_ns_, end, period_ns_, stats_);
   return overrun;
 }
 
@@ -198,11 +203,7 @@ CycleStart CycleScheduler::next() {
 bool CycleScheduler::end_cycle(const CycleStart& c, std::int64_t command_ns) {
   if (trigger_ == Trigger::kTimer) return timer_.end_cycle(c.wake_ns);
   const std::int64_t end = clock_.now_ns();
-  const std::int64_t work = end - c.wake_ns;
-  ++stats_.cycles;
-  if (work > stats_.max_cycle_ns) stats_.max_cycle_ns = work;
-  const bool overrun = work * 10 > period_ns_ * 12;
-  if (overrun) ++stats_.overruns;
+  const bool overrun = book_work(stats_, c.wake_ns, end, period_ns_);
   if (c.on_sample) {
     ++stats_.sample_cycles;
     stats_.sample_to_command.record(command_ns - c.t_ns);
@@ -211,11 +212,7 @@ bool CycleScheduler::end_cycle(const CycleStart& c, std::int64_t command_ns) {
     ++stats_.fallback_cycles;
     fallback_ns_ += period_ns_;  // while the MRU is silent: every period on the fallback grid
   }
-  if (fallback_ns_ <= end) {
-    const std::int64_t behind = (end - fallback_ns_) / period_ns_ + 1;
-    stats_.missed_periods += static_cast<std::uint64_t>(behind);
-    fallback_ns_ += behind * period_ns_;
-  }
+  skip_past(fallback_ns_, end, period_ns_, stats_);
   deadline_ns_ = fallback_ns_;
   return overrun;
 }
