@@ -175,6 +175,7 @@ void FirmwareApp::cycle(std::int64_t now_ns, double dt_s, bool overran, std::int
   rs.x_d = ctrl_.x_d();
   rs.xdot_d = ctrl_.xdot_d();
   rs.omega0 = ctrl_.config().omega0_rad_s;
+  rs.zeta = ctrl_.config().zeta;
   const PilotModes::Output out = modes_.update(sticks, pose(), deliverable_, params_, dt_s, rs);
   ref_.r = out.r;
   // The mode decides which of the configured DOFs are closed loop (depth only in ALT_HOLD and
@@ -342,6 +343,12 @@ OpReply FirmwareApp::arm(bool arm_it, bool /*force*/, bool from_link, std::int64
 
 OpReply FirmwareApp::set_mode(std::uint32_t custom_mode, bool /*from_link*/, std::int64_t /*now_ns*/) {
   const auto m = static_cast<FlightMode>(custom_mode);
+  if (m == FlightMode::kPosHold && nav_ != nullptr && !nav_avail_.position && nav_avail_.velocity &&
+      nav_->restart_position()) {
+    // The position was lost in a DVL outage and the DVL is back: hold from here.
+    nav_avail_ = nav_->availability();
+    say(Severity::kInfo, "Position estimate restarted");
+  }
   const OpReply r = PilotModes::can_enter(m, nav_avail_);
   if (!r.ok()) {
     if (std::strcmp(to_string(m), "UNKNOWN") == 0) {
@@ -352,7 +359,14 @@ OpReply FirmwareApp::set_mode(std::uint32_t custom_mode, bool /*from_link*/, std
     return r;
   }
   if (m == modes_.mode()) return {};
-  modes_.enter(m, pose());
+  PilotModes::Vec6 eta = pose();
+  if (m == FlightMode::kPosHold && nav_ != nullptr) {
+    // The estimate's position now: the last cycle's sample has no x, y after a restart.
+    const auto p = nav_->filter().position_m();
+    eta(0) = p(0);
+    eta(1) = p(1);
+  }
+  modes_.enter(m, eta);
   ref_.r = modes_.reference();
   ctrl_.restart_reference();
   say(Severity::kInfo, "Mode %s", to_string(m));
@@ -457,14 +471,14 @@ void FirmwareApp::command(const Command& c, std::int64_t now_ns, char* reply, st
             " nav_depth=%s nav_position=%s nav_x_m=%.3f nav_y_m=%.3f nav_z_m=%.3f nav_xy_std_m=%.3f depth_ref_m=%.3f "
             "depth_raw_m=%.3f depth_samples=%llu depth_unusable=%llu depth_rejected=%u dvl_reports=%llu "
             "dvl_no_lock=%llu "
-            "dvl_rejected=%u nav_fallbacks=%llu",
+            "dvl_rejected=%u nav_fallbacks=%llu nav_position_restarts=%llu",
             nav_avail_.depth ? "ok" : "none", nav_avail_.position ? "ok" : "none", p(0), p(1), p(2),
             nav_->horizontal_std_m(), ref_.r(2), nav_->last_depth().depth_m,
             static_cast<unsigned long long>(nc.depth_samples), static_cast<unsigned long long>(nc.depth_unusable),
             f.counters().depth.rejected_gate + f.counters().depth.rejected_input + f.counters().depth.rejected_stale,
             static_cast<unsigned long long>(nc.dvl_reports), static_cast<unsigned long long>(nc.dvl_no_lock),
             f.counters().dvl.rejected_gate + f.counters().dvl.rejected_input + f.counters().dvl.rejected_stale,
-            static_cast<unsigned long long>(nav_fallbacks_));
+            static_cast<unsigned long long>(nav_fallbacks_), static_cast<unsigned long long>(nc.position_restarts));
       }
       if (escs_ != nullptr) {
         const SupervisorInputs in = inputs(now_ns);

@@ -159,8 +159,18 @@ NavAvailability NavMotionSource::availability() const {
   if (!started_) return a;
   const Filter::Validity& v = filter_.validity();
   a.depth = depth_ != nullptr && v.z;
-  a.position = a.depth && dvl_ != nullptr && v.horizontal_position() && filter_.counters().dvl.accepted > 0U;
+  a.velocity = dvl_ != nullptr && v.vx && v.vy && filter_.counters().dvl.accepted > 0U;
+  a.position = a.depth && a.velocity && v.horizontal_position();
   return a;
+}
+
+bool NavMotionSource::restart_position() {
+  const NavAvailability a = availability();
+  if (a.position || !a.velocity) return false;
+  const Filter::Vec3 p = filter_.position_m();
+  if (!filter_.reset_horizontal_position(p(0), p(1))) return false;
+  ++counters_.position_restarts;
+  return true;
 }
 
 double NavMotionSource::horizontal_std_m() const {

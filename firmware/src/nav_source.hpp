@@ -40,6 +40,7 @@ struct NavSourceCounters {
   std::uint64_t dvl_no_attitude = 0;    ///< reports with no MRU attitude at their time of validity
   std::uint64_t depth_overwritten = 0;  ///< a newer depth sample arrived before update() used the last
   std::uint64_t dvl_overwritten = 0;    ///< the same for the DVL
+  std::uint64_t position_restarts = 0;  ///< restart_position() calls that restarted the estimate
 };
 
 class NavMotionSource final : public rov::hal::MotionSensor {
@@ -69,6 +70,13 @@ class NavMotionSource final : public rov::hal::MotionSensor {
   /// What the estimate offers this cycle: depth (z valid) and position (x and y valid, a
   /// DVL fitted and at least one of its reports fused since start).
   [[nodiscard]] NavAvailability availability() const;
+  /// After the horizontal position was lost (a DVL outage let its std pass nav.xy_std_max_m)
+  /// and the DVL's velocity is valid again: the position restarts where the estimate is now,
+  /// its std back to the start's (nothing measures absolute position, so a dead-reckoned
+  /// position is relative to where it (re)started; a hold only needs the drift since). The
+  /// firmware calls it when the pilot selects POSHOLD. False (nothing changed) when the
+  /// position is still valid or the horizontal velocity is not.
+  bool restart_position();
   [[nodiscard]] const Filter& filter() const { return filter_; }
   /// The sample the last update() built (what read() hands over).
   [[nodiscard]] const rov::hal::MotionSample& fused() const { return fused_; }

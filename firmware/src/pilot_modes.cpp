@@ -110,6 +110,16 @@ void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta,
   }
   stick_ = deflected ? (stick_ | bit) : (stick_ & ~bit);
   if (!(std::isfinite(dt_s) && dt_s > 0.0) || !deflected || !std::isfinite(eta(i)) || !std::isfinite(rate)) return;
+  // A critically damped reference model follows a ramp of slope `rate` 2 zeta / omega_0 x rate
+  // behind it (the steady state of x_d'' = omega_0^2 (r - x_d) - 2 zeta omega_0 x_d'): with the
+  // translational omega_0 of 0.3-0.4 rad/s that is 5 s of lag, and x_d reaches only a third of
+  // the commanded rate in a 3 s stick pull. Putting the output that far ahead of the integrated
+  // reference makes x_d follow the ramp itself: x_d' = rate (1 - e^{-w t} (1 - w t)), the
+  // commanded rate at t = 1/omega_0 (peak 1.14 x at 2/omega_0). The integrator and its lead
+  // limit are unchanged; the release stop above uses the model's own state.
+  if ((rs.valid & bit) != 0U && rs.omega0(i) > 0.0 && std::isfinite(rs.zeta(i)) && rs.zeta(i) > 0.0) {
+    ff_(i) = 2.0 * rs.zeta(i) / rs.omega0(i) * rate;
+  }
   const double next = r_(i) + rate * dt_s;
   // The stick may not push the reference further than `lead` ahead of the vehicle; a
   // reference already further (set directly) is not pulled back.
@@ -123,6 +133,7 @@ void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta,
 PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, const Vec6& deliverable,
                                       const OperatorParams& p, double dt_s, const ReferenceState& rs) {
   Output out;
+  ff_.setZero();
   const double gain = std::clamp(p.pilot_gain, 0.0, 1.0);
   const double scale = gain * std::clamp(p.pilot_wrench_fraction, 0.0, 1.0);
   out.feedforward(0) = in.surge * scale * deliverable(0);
@@ -171,7 +182,7 @@ PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, con
     out.feedforward(1) = 0.0;
     out.dofs = kPositionDofs;
   }
-  out.r = r_;
+  out.r = r_ + ff_;
   out.closed_loop = true;
   return out;
 }

@@ -38,6 +38,12 @@
 //                rest. Needs a valid horizontal position (and depth).
 //  The rest: not offered.
 //
+// Rate sticks (yaw; climb in ALT_HOLD/POSHOLD; forward/lateral in POSHOLD): while a stick is
+// deflected the reference handed to the controller is the integrated one plus 2 zeta/omega_0
+// x rate, the ramp lag of the controller's reference model, so x_d itself moves at the
+// commanded rate after 1/omega_0 (2.5 s at the depth's 0.4 rad/s) instead of never catching
+// up with the stick (with that lag, a 3 s pull at 0.25 m/s moved x_d by 0.1 m).
+//
 // Losing a source (fallback()): POSHOLD without position -> ALT_HOLD, ALT_HOLD or POSHOLD
 // without depth -> STABILIZE. A fallback never zeroes the thrusters: attitude stays closed loop.
 //
@@ -94,6 +100,7 @@ double step_gain(const OperatorParams& p, bool up);
 struct NavAvailability {
   bool depth = false;     ///< a valid depth (z) estimate
   bool position = false;  ///< a valid horizontal position (x, y) estimate
+  bool velocity = false;  ///< a valid horizontal velocity (a DVL fitted and fused): the position may restart
 };
 
 class PilotModes {
@@ -135,6 +142,7 @@ class PilotModes {
     Vec6 x_d = Vec6::Zero();     ///< [m, rad]
     Vec6 xdot_d = Vec6::Zero();  ///< [m/s, rad/s]
     Vec6 omega0 = Vec6::Ones();  ///< the reference models' omega_0 [rad/s]
+    Vec6 zeta = Vec6::Ones();    ///< ... and their zeta [-]
   };
 
   /// One cycle. deliverable: per-DOF wrench the thrusters can produce (ThrusterAllocator::
@@ -150,13 +158,15 @@ class PilotModes {
 
  private:
   /// One DOF driven by a rate stick: integrates rate into r_(i) (lead-limited against eta(i)),
-  /// and at release puts r_(i) where the reference model comes to rest.
+  /// sets the output's rate lead ff_(i) while deflected, and at release puts r_(i) where the
+  /// reference model comes to rest.
   void rate_stick(int i, double rate, bool deflected, const Vec6& eta, double lead, double dt_s,
                   const ReferenceState& rs);
 
   FlightMode mode_ = FlightMode::kStabilize;
   Vec6 r_ = Vec6::Zero();
   std::uint32_t stick_ = 0U;  ///< bit i: DOF i's rate stick was deflected in the last update
+  Vec6 ff_ = Vec6::Zero();    ///< rate lead 2 zeta / omega_0 x rate added to the output this cycle
 };
 
 }  // namespace rov::fw

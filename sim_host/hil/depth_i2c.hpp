@@ -54,7 +54,9 @@ struct DepthI2cRow {
 
 class DepthI2c {
  public:
-  static constexpr std::int64_t kPeriodNs = 5'000'000;  ///< ADC register refresh (200 Hz)
+  /// ADC register refresh (100 Hz: twice the firmware's one read per 20 ms cycle; each refresh is a
+  /// wake-up and an I2C block write of the simulator in the emulated VM)
+  static constexpr std::int64_t kPeriodNs = 10'000'000;
 
   DepthI2c(const rov::sim::nav::DepthModelConfig& config, std::uint64_t seed);
   ~DepthI2c();

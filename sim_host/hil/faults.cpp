@@ -39,7 +39,13 @@ bool load_hil_spec(const std::string& path, std::size_t esc_count, HilSpec& out,
   const toml::table& root = *r.root();
   HilSpec s;
   if (const toml::table* h = r.table(root, "", "hil", false)) {
-    r.only_keys(*h, "hil", {"arm_at_s", "esc_node_base", "esc_rate_hz", "esc_timeout_s"});
+    r.only_keys(*h, "hil", {"arm_at_s", "esc_node_base", "esc_rate_hz", "esc_timeout_s", "operator_mode"});
+    s.operator_mode = r.string(*h, "hil", "operator_mode", std::string());
+    if (r.ok() && !s.operator_mode.empty() && s.operator_mode != "MANUAL" && s.operator_mode != "STABILIZE" &&
+        s.operator_mode != "ALT_HOLD" && s.operator_mode != "POSHOLD") {
+      r.fail(h->get("operator_mode"), "hil.operator_mode",
+             "must be MANUAL, STABILIZE, ALT_HOLD or POSHOLD, not \"" + s.operator_mode + "\"");
+    }
     s.arm_at_s = r.number(*h, "hil", "arm_at_s", 1.0, 0.0, 600.0);
     s.esc_node_base = static_cast<int>(r.integer(*h, "hil", "esc_node_base", 30, 1, 127));
     s.esc_rate_hz = r.number(*h, "hil", "esc_rate_hz", 20.0, 1.0, 1000.0);

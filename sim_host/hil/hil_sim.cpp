@@ -105,14 +105,15 @@ double wrap360(double deg) {
   return h;
 }
 
-/// The operator: arms the firmware at arm_at_s, then sends each set-point's heading at its
-/// time. A heading change beyond 170 deg goes as several `heading` lines in one write (the
-/// firmware takes the nearest equivalent angle per line and reads up to 4 lines per cycle,
-/// so they land in one cycle): the continuous reference follows the set-point's yaw.
+/// The operator: arms the firmware at arm_at_s, selects [hil] operator_mode if set (ALT_HOLD
+/// and POSHOLD: then the first set-point's depth and each later change go as `depth M`), then
+/// sends each set-point's heading at its time. A heading change beyond 170 deg goes as several `heading` lines in one
+/// write (the firmware takes the nearest equivalent angle per line and reads up to 4 lines per cycle, so they land in
+/// one cycle): the continuous reference follows the set-point's yaw.
 class Operator {
  public:
-  Operator(std::string socket_path, const ScenarioSpec& spec, double arm_at_s, std::int64_t start_ns)
-      : path_(std::move(socket_path)), spec_(spec), arm_at_s_(arm_at_s), start_ns_(start_ns) {}
+  Operator(std::string socket_path, const ScenarioSpec& spec, double arm_at_s, std::string mode, std::int64_t start_ns)
+      : path_(std::move(socket_path)), spec_(spec), arm_at_s_(arm_at_s), mode_(std::move(mode)), start_ns_(start_ns) {}
 
   void run() {
     sleep_until(start_ns_ + static_cast<std::int64_t>(arm_at_s_ * 1e9));
@@ -132,11 +133,29 @@ class Operator {
     }
     const std::int64_t t0 = t0_ns_.load();
     if (t0 == 0) return;
+    const bool depth_mode = mode_ == "ALT_HOLD" || mode_ == "POSHOLD";
+    if (!mode_.empty()) {
+      std::string r = send_lines(path_, {"mode " + mode_});
+      while (!r.empty() && r.back() == '\n') r.pop_back();
+      std::printf("rov_sim hil: operator: mode %s: %s\n", mode_.c_str(), r.c_str());
+      std::fflush(stdout);
+    }
     double ref_deg = spec_.initial_pose[5] * kRadToDeg;
+    double ref_depth_m = std::nan("");  // the first set-point's depth always goes (the scenario's reference from 0)
     for (const auto& sp : spec_.setpoints) {
       const double yaw_deg = sp.pose[5] * kRadToDeg;
       sleep_until(t0 + static_cast<std::int64_t>(sp.t_s * 1e9));
       if (g_stop.load() || stop_.load()) return;
+      if (depth_mode && !(std::fabs(sp.pose[2] - ref_depth_m) <= 1e-9)) {
+        char line[64];
+        std::snprintf(line, sizeof line, "depth %.4f", sp.pose[2]);
+        std::string r = send_lines(path_, {line});
+        while (!r.empty() && r.back() == '\n') r.pop_back();
+        std::printf("rov_sim hil: operator: t=%.3f %s: %s\n", static_cast<double>(mono_ns() - t0) * 1e-9, line,
+                    r.c_str());
+        std::fflush(stdout);
+        ref_depth_m = sp.pose[2];
+      }
       const double delta = yaw_deg - ref_deg;
       if (std::fabs(delta) < 1e-9) continue;
       const int parts = static_cast<int>(std::ceil(std::fabs(delta) / 170.0));
@@ -158,6 +177,7 @@ class Operator {
   std::string path_;
   const ScenarioSpec& spec_;
   double arm_at_s_;
+  std::string mode_;
   std::int64_t start_ns_;
   std::atomic<std::int64_t> t0_ns_{0};
   std::atomic<bool> stop_{false};
@@ -285,7 +305,7 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
   const double duration = opt.duration_s >= 0.0 ? opt.duration_s : spec.duration_s;
   const std::int64_t start = mono_ns();
   const std::int64_t real_offset = now_ns(CLOCK_REALTIME) - mono_ns();  // realtime = mono + offset
-  Operator op(opt.command_socket, spec, hil.arm_at_s, start);
+  Operator op(opt.command_socket, spec, hil.arm_at_s, hil.operator_mode, start);
   std::thread op_thread;
   if (!opt.command_socket.empty()) op_thread = std::thread([&op] { op.run(); });
   auto t0_ns = [&]() -> std::int64_t { return opt.command_socket.empty() ? start : op.t0_ns(); };

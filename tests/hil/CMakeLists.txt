@@ -33,7 +33,16 @@ if(TARGET rov_firmware)
   # The Bar30 through the kernel's i2c-stub: rov_sim hil --depth-i2c auto, the firmware's own
   # MS5837 driver on the same /dev/i2c-N (skips, 77, without the stub adapter).
   add_test(NAME hil_depth COMMAND ${_hil_py} depth --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_depth.toml ${_hil_args})
-  set_tests_properties(hil_attitude hil_drills hil_case_vi hil_faults hil_pilot hil_depth PROPERTIES
+  # ALT_HOLD and POSHOLD flown by the pilot's sticks on the navigation estimate (Bar30 on the
+  # i2c-stub, the simulated A50 over TCP), the three sensor faults and their fallbacks.
+  add_test(NAME hil_modes
+           COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_modes.py --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_modes.toml
+                   --rov-sim $<TARGET_FILE:rov_sim> --firmware $<TARGET_FILE:rov_firmware>
+                   --can-scenarios ${PROJECT_SOURCE_DIR}/tests/vcan/can --workdir ${CMAKE_CURRENT_BINARY_DIR}/run)
+  # The 1 m depth step in ALT_HOLD on the stub Bar30 against `rov_sim scenario` of the same file.
+  add_test(NAME hil_depth_step
+           COMMAND ${_hil_py} depth_step --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_depth_step.toml ${_hil_args})
+  set_tests_properties(hil_attitude hil_drills hil_case_vi hil_faults hil_pilot hil_depth hil_modes hil_depth_step PROPERTIES
     LABELS hil_inner SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
   add_test(NAME hil_latency
            COMMAND ${_hil_py} latency --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_latency.toml ${_hil_args})

@@ -12,12 +12,12 @@ One flight (scenario time 0 = the simulator's command-socket arm), to keep the V
              follows that target through the controller's reference model (critically damped,
              the scenario's yaw omega0 1 rad/s, zeta 1). `rov_sim scenario` cannot fly [[pilot]]
              rows (it has no pilot modes), so the reference is the commanded rate x time: here
-             integrated from the MANUAL_CONTROLs the pilot actually sent, filtered by that
-             model. Checked: RMS(heading - model) <= 1.5 deg over 0-14.5 s (the HIL heading
+             integrated from the MANUAL_CONTROLs the pilot actually sent, led by the model's
+             ramp lag 2 zeta/omega0 x rate while the stick is deflected (as the firmware does,
+             pilot_modes.hpp), filtered by that model. Checked: RMS(heading - model) <= 1.5 deg over 0-14.5 s (the HIL heading
              tolerance of hil_vcan.py attitude); at the release the firmware puts the target
              where the reference model comes to rest, psi_d + psi_d'/omega0, so the heading
-             turns on at most rate/omega0 (18 deg) + 3 deg after the release instead of the
-             integration's 2 zeta/omega0 x rate = 36 deg lead (ArduSub holds the heading where
+             turns on at most rate/omega0 (18 deg) + 3 deg after the release (ArduSub holds the heading where
              the stick is released), settles on that target +-2 deg and is held within 1.5 deg
              of it over 10-11 s. Printed: the yaw rate reached. Roll and pitch level: <= 1 deg while the sticks are neutral or yaw
              only, <= 8 deg under forward stick (measured 5.6-5.7 deg: the MRAC's slow roll/pitch
@@ -181,8 +181,12 @@ def main():
                 tgt = x + v / w
             rr = sent[j][1]
             j += 1
-        tgt += rr / 1000.0 * 0.5 * 45.0 * dt
-        acc = w * w * (tgt - x) - 2.0 * zeta * w * v
+        rate_cmd = rr / 1000.0 * 0.5 * 45.0
+        tgt += rate_cmd * dt
+        # While the stick is deflected the firmware leads the integrated target by the reference
+        # model's ramp lag, 2 zeta / omega0 x rate (pilot_modes.hpp, "Rate sticks").
+        lead = 2.0 * zeta / w * rate_cmd if rr != 0 else 0.0
+        acc = w * w * (tgt + lead - x) - 2.0 * zeta * w * v
         v += acc * dt
         x += v * dt
         t += dt
@@ -204,8 +208,8 @@ def main():
     check(abs(h_set - target) <= 2.0, f"settled heading {h_set:.2f} deg = the model's stop at the release "
           f"{target:.2f} deg +-2 deg")
     check(h_set - h_rel <= RATE_DEG_S / w + 3.0, f"...the turn stops: {h_set - h_rel:.1f} deg after the release "
-          f"<= rate / omega0 = {RATE_DEG_S / w:.0f} deg + 3 deg (the target without the stop ran "
-          f"{2 * zeta * RATE_DEG_S / w:.0f} deg ahead)")
+          f"<= rate / omega0 = {RATE_DEG_S / w:.0f} deg + 3 deg (the reference model's stopping distance from the "
+          "commanded rate)")
     off = max((abs(r["hdg"] - target) for r in hil if 10.0 <= r["t"] <= 11.0), default=99)
     check(off <= 1.5, f"released: the heading settled on the target and is held ({off:.2f} deg from it at most over "
           "10-11 s, <= 1.5 deg)")

@@ -508,6 +508,44 @@ def read_telemetry(path):
     return rows
 
 
+def stall_time(telemetry_path, dur):
+    """Scenario time at which the firmware's telemetry shows a motion_stale disarm (state 0 with
+    alarm bit 0 after the arm), or None."""
+    tel = read_telemetry(telemetry_path) if os.path.exists(telemetry_path) else []
+    return next((r[0] for r in tel if 0.0 < r[0] < dur and r[1] == 0 and int(r[2]) & 1), None)
+
+
+class CpuSampler:
+    """CPU seconds of the simulator and the firmware, sampled every second from /proc (the VM is
+    emulated: when the loops miss periods, this says who took the CPUs)."""
+
+    def __init__(self, pids):
+        self.pids, self.last, self.stop_ = pids, {}, False
+        self.t0 = time.monotonic()
+        self.th = threading.Thread(target=self._loop, daemon=True)
+        self.th.start()
+
+    def _loop(self):
+        tck = os.sysconf("SC_CLK_TCK")
+        while not self.stop_:
+            for name, pid in self.pids.items():
+                try:
+                    f = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+                    self.last[name] = (int(f[11]) + int(f[12])) / tck
+                except (OSError, IndexError, ValueError):
+                    pass
+            try:
+                self.last["load"] = open("/proc/loadavg").read().split()[0]
+            except OSError:
+                pass
+            time.sleep(1.0)
+
+    def stop(self):
+        self.stop_ = True
+        self.th.join(timeout=3)
+        return self.last, time.monotonic() - self.t0
+
+
 TM_PSI, TM_PSI_D, TM_M66, TM_DL66 = 8, 14, 41, 42
 
 
@@ -806,12 +844,44 @@ def stub_node():
     return None
 
 
-def test_depth(a):
-    """The firmware's own Bar30 driver on the i2c-stub registers rov_sim hil --depth-i2c writes."""
+def stub_node_or_say():
+    """stub_node(), or None after saying why the test skips."""
     node = stub_node()
     if node is None or not os.path.exists(node):
         print("SKIP: no i2c-stub adapter with /dev node (tests/vcan/prepare_vm.sh loads i2c-dev and i2c-stub "
               "chip_addr=0x76 in the VM)")
+        return None
+    return node
+
+
+def fly_retrying(make_run, what, poll_period=None):
+    """make_run() -> Run, flown to the end (with a StatusPoller every poll_period s if given) and
+    flown once more, never twice, when an emulator stall of >= 3 MRU periods made the firmware
+    disarm on motion_stale (as it must; such a run says nothing about what is tested). Returns
+    (run, armed, rc_sim, rc_fw, poller, stall time or None)."""
+    for attempt in (1, 2):
+        run = make_run()
+        cpu = CpuSampler({"rov_sim": run.sim.pid, "rov_firmware": run.fw.pid})
+        armed = run.wait_armed()
+        poll = StatusPoller(run, poll_period) if poll_period else None
+        rc_sim, rc_fw, _ = run.stop(sim_timeout=run.duration() + 60)
+        if poll is not None:
+            poll.stop()
+        used, wall = cpu.stop()
+        print(f"MEASURED CPU over {wall:.0f} s (to the simulator's end): {used}", flush=True)
+        stall = stall_time(os.path.join(run.out, "telemetry.csv"), run.duration())
+        if stall is None or attempt == 2:
+            break
+        print(f"VM STALL: the firmware disarmed on motion_stale at scenario time {stall:.2f} s "
+              f"({next((l for l in run.lines if 'periods missed' in l), '')}); {what} once more", flush=True)
+    check(stall is None, "no motion_stale disarm from an emulator stall")
+    return run, armed, rc_sim, rc_fw, poll, stall
+
+
+def test_depth(a):
+    """The firmware's own Bar30 driver on the i2c-stub registers rov_sim hil --depth-i2c writes."""
+    node = stub_node_or_say()
+    if node is None:
         return SKIP
     out = os.path.join(a.workdir, "depth")
     rho_g = 997.0 * 9.80665
@@ -848,7 +918,7 @@ depth_timeout_s = {timeout_s}
     lsb_m = 10.0 / rho_g  # the driver's 0.1 mbar LSB: 1.02 mm
     # A reply reports a sample at most L old: the driver reads one ADC result per 20 ms cycle (a D1
     # read returns the conversion started a cycle before; one cycle in 11 is a D2), the simulator
-    # refreshes the ADC every 5 ms, the reply is stamped after it arrived. About 70 ms on an idle
+    # refreshes the ADC every 10 ms, the reply is stamped after it arrived. About 70 ms on an idle
     # machine; L = 0.5 s covers a loaded, emulated VM (a late firmware cycle, a slow reply).
     L = 0.5
 
@@ -930,9 +1000,87 @@ depth_timeout_s = {timeout_s}
     print("firmware depth lines: " + " | ".join(errs_fw[:6]), flush=True)
 
 
+def step_figures(rows, t_step, z0, z1):
+    """Figures of a z0 -> z1 depth step at t_step from the true z: overshoot past z1, time to 95 %,
+    the z range once within 2 cm of z1, and the bounce (how far z comes back up from its deepest)."""
+    after = [r for r in rows if r["t"] >= t_step]
+    if not after:
+        return None
+    span = z1 - z0
+    t95 = next((r["t"] - t_step for r in after if r["z"] >= z0 + 0.95 * span), float("inf"))
+    t98 = next((r["t"] for r in after if r["z"] >= z1 - 0.02), None)
+    late = [r["z"] for r in after if t98 is not None and r["t"] >= t98]
+    zmax = max(r["z"] for r in after)
+    i_max = max(range(len(after)), key=lambda i: after[i]["z"])
+    return {"overshoot": zmax - z1, "t95": t95, "lo": min(late, default=float("nan")),
+            "hi": max(late, default=float("nan")),
+            "bounce": zmax - min((r["z"] for r in after[i_max:]), default=zmax)}
+
+
+def test_depth_step(a):
+    """The 1 m depth step in ALT_HOLD on the firmware's own Bar30 driver (i2c-stub), against the same
+    file in `rov_sim scenario` (flown on the same navigation filter with the modelled Bar30)."""
+    node = stub_node_or_say()
+    if node is None:
+        return SKIP
+    out = os.path.join(a.workdir, "depth_step")
+    pure_dir = os.path.join(out, "pure")
+    subprocess.run([a.rov_sim, "scenario", a.scenario, "--out", pure_dir, "--no-plot"], check=True,
+                   stdout=subprocess.DEVNULL)
+    fw_cfg = f"""[depth]
+device = "{node}"
+surface_pressure_pa = 101325.0
+fluid_density_kg_m3 = 997.0
+"""
+    run, armed, rc_sim, rc_fw, _, _ = fly_retrying(
+        lambda: Run(a, out, operator=True, sim_args=["--depth-i2c", "auto"], fw_cfg=fw_cfg), "the step")
+    check(armed, "the simulator armed the firmware")
+    check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
+    check(rc_fw == 0, f"firmware exit status 0 (got {rc_fw})")
+    ops = [l for l in run.lines if "operator:" in l]
+    print("operator: " + " | ".join(ops), flush=True)
+    check(any("mode ALT_HOLD: ok" in l for l in ops), "the operator's `mode ALT_HOLD` accepted")
+    check(any("depth 2.0000: ok depth 2.00" in l for l in ops), "...its `depth 2` at 0 s (the first set-point)")
+    check(any("depth 3.0000: ok depth 3.00" in l for l in ops), "...and its `depth 3` at the step")
+    if not armed:
+        return
+    name = run.name()
+    dur = run.duration()
+    hil = [r for r in read_csv(os.path.join(out, name + ".csv")) if 0.0 <= r["t"] <= dur]
+    pure = [r for r in read_csv(os.path.join(pure_dir, name + ".csv")) if 0.0 <= r["t"] <= dur]
+    check(len(hil) >= 0.95 * dur * 50, f"HIL log has {len(hil)} rows over {dur} s (>= 95 % of 50 Hz)")
+    t_step = 10.0
+    fh, fp = step_figures(hil, t_step, 2.0, 3.0), step_figures(pure, t_step, 2.0, 3.0)
+    hold = max((abs(r["z"] - 2.0) for r in hil if t_step - 2.0 <= r["t"] < t_step), default=float("inf"))
+    arm_dev = max((abs(r["z"] - 2.0) for r in hil if 0.0 <= r["t"] < t_step), default=float("inf"))
+    # Compared from 1 s before the step: before it the HIL vehicle still answers its state at the arm.
+    e, n = rms_diff(hil, pure, "z", t_step - 1.0, dur)
+    em = 0.0
+    for t_lo in range(int(t_step) - 1, int(dur)):
+        x, _ = rms_diff(hil, pure, "z", t_lo, t_lo + 1.0)
+        em = max(em, x if x != float("inf") else 0.0)
+    print(f"MEASURED depth step HIL: overshoot {1000 * fh['overshoot']:.1f} mm, 95 % after {fh['t95']:.2f} s, "
+          f"bounce {1000 * fh['bounce']:.1f} mm, within [{fh['lo']:.3f}, {fh['hi']:.3f}] m once at 98 %; "
+          f"before the step {1000 * hold:.1f} mm from 2 m over the 2 s before it ({1000 * arm_dev:.1f} mm at most "
+          "after the arm)", flush=True)
+    print(f"MEASURED depth step pure: overshoot {1000 * fp['overshoot']:.1f} mm, 95 % after {fp['t95']:.2f} s, "
+          f"bounce {1000 * fp['bounce']:.1f} mm; HIL vs pure from {t_step - 1:.0f} s: RMS z {100 * e:.2f} cm "
+          f"({n} rows), worst 1 s {100 * em:.2f} cm", flush=True)
+    # The issue's goal: overshoot <= 5 cm and no bounce, in HIL as in simulation.
+    check(fh["overshoot"] <= 0.05, f"HIL: overshoot {1000 * fh['overshoot']:.1f} mm <= 50 mm")
+    check(fh["bounce"] <= 0.02, f"HIL: no bounce ({1000 * fh['bounce']:.1f} mm back up from the deepest, <= 20 mm)")
+    check(fh["t95"] <= 12.0, f"HIL: 95 % of the step after {fh['t95']:.2f} s (<= 12 s)")
+    # Before the step the vehicle is still coming back from its state at the arm (measured 15 mm at 8-10 s).
+    check(hold <= 0.03, f"HIL: depth within {1000 * hold:.1f} mm of 2 m over the 2 s before the step (<= 30 mm)")
+    # HIL vs the pure simulation of the same file (README "Host-in-the-loop"; measured RMS 0.31 cm, worst
+    # 1 s 0.66 cm): RMS 1.5 cm, worst 1 s 3 cm.
+    check(e <= 0.015, f"HIL vs rov_sim scenario of the same file: RMS z difference {100 * e:.2f} cm <= 1.5 cm")
+    check(em <= 0.03, f"...worst 1 s RMS {100 * em:.2f} cm <= 3 cm")
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("test", choices=["attitude", "drills", "latency", "case_vi", "faults", "depth"])
+    ap.add_argument("test", choices=["attitude", "drills", "latency", "case_vi", "faults", "depth", "depth_step"])
     ap.add_argument("--rov-sim", required=True)
     ap.add_argument("--firmware", required=True)
     ap.add_argument("--scenario", required=True)
@@ -945,7 +1093,7 @@ def main():
         print("SKIP: no vcan0 here (run through tests/vcan/with_vcan.sh)")
         return SKIP
     r = {"attitude": test_attitude, "drills": test_drills, "latency": test_latency, "case_vi": test_case_vi,
-         "faults": test_faults, "depth": test_depth}[a.test](a)
+         "faults": test_faults, "depth": test_depth, "depth_step": test_depth_step}[a.test](a)
     if r == SKIP:
         return SKIP
     return rovtest.finish()

@@ -256,6 +256,20 @@ TEST(HilFaults, ErrorsNameFileLineAndKey) {
             0U);
   EXPECT_EQ(load_error("[[fault]]\nkind = \"mru_silent\"\n").rfind("1: fault[0].t_s", 0), 0U);
   EXPECT_EQ(load_error("[hil]\narm_at_s = 1\nbogus = 2\n").rfind("3: hil.bogus", 0), 0U);
+  EXPECT_EQ(load_error("[hil]\noperator_mode = \"ACRO\"\n").rfind("2: hil.operator_mode: must be MANUAL, STABILIZE", 0),
+            0U)
+      << load_error("[hil]\noperator_mode = \"ACRO\"\n");
+}
+
+TEST(HilFaults, OperatorModeIsRead) {
+  const std::string path = write_tmp("hil_mode.toml", "[hil]\noperator_mode = \"ALT_HOLD\"\n");
+  rov::sim::hil::HilSpec s;
+  std::string err;
+  ASSERT_TRUE(rov::sim::hil::load_hil_spec(path, 8, s, err)) << err;
+  EXPECT_EQ(s.operator_mode, "ALT_HOLD");
+  rov::sim::hil::HilSpec d;
+  ASSERT_TRUE(rov::sim::hil::load_hil_spec(write_tmp("hil_nomode.toml", "[hil]\narm_at_s = 1.0\n"), 8, d, err)) << err;
+  EXPECT_EQ(d.operator_mode, "") << "none by default: the operator only arms and sends headings";
 }
 
 }  // namespace

@@ -88,6 +88,7 @@ class Gcs:
         self.heartbeats = True
         self.last_sticks = (0.0, 0.0)  # (monotonic, wall) after the last MANUAL_CONTROL sent
         self.last_hb = (0.0, 0.0)
+        self.sent_wall = {"pilot": [], "gcs": []}  # wall stamps of every MANUAL_CONTROL / HEARTBEAT sent
         self.running = True
         self.tx = threading.Thread(target=self._tx, daemon=True)
         self.rx = threading.Thread(target=self._rx, daemon=True)
@@ -111,12 +112,14 @@ class Gcs:
                 stamp = (time.monotonic(), time.time())
                 self.send(self.mav.heartbeat_send, 6, 8, 192, 0, 4)  # GCS, autopilot invalid, like QGC
                 self.last_hb = stamp
+                self.sent_wall["gcs"].append(stamp[1])
             s = self.sticks
             if s is not None:
                 stamp = (time.monotonic(), time.time())
                 self.send(self.mav.manual_control_send, 1, s.get("x", 0), s.get("y", 0), s.get("z", 500),
                           s.get("r", 0), s.get("buttons", 0))
                 self.last_sticks = stamp
+                self.sent_wall["pilot"].append(stamp[1])
             k += 1
             nxt += 0.04
             d = nxt - time.monotonic()
@@ -234,6 +237,14 @@ def first_zero_after(raw, t):
 def nonzero_before(raw, t0, t1):
     w = raw.window(t0, t1)
     return len(w) > 0 and all(c is not None and any(c) for _, c in w)
+
+
+def timeline(raw, t0, t1):
+    """The RawCommands of [t0, t1] as one character each: N thrust, Z all zero, ? not decodable (a
+    frame candump lost), with the times of the first and last: the evidence when a drill fails."""
+    w = raw.window(t0, t1)
+    marks = "".join("?" if c is None else ("N" if any(c) else "Z") for _, c in w)
+    return f"{len(w)} transfers {marks}"
 
 
 def start_rig(a, extra):
@@ -465,12 +476,19 @@ def test_gcs(a):
             check(False, f"{what}: drill not run")
             continue
         _, wall = fs[key]
-        check(nonzero_before(raw, wall - 0.5, wall + timeout - 0.1),
-              f"{what}: thrust commanded (forward stick) from before the loss until shortly before the timeout")
+        sent = [t for t in gcs.sent_wall[key] if wall - 1.5 <= t <= wall]
+        gaps = [b - a_ for a_, b in zip(sent, sent[1:])]
+        ok_before = nonzero_before(raw, wall - 0.5, wall + timeout - 0.1)
+        check(ok_before, f"{what}: thrust commanded (forward stick) from before the loss until shortly before the timeout")
         tz = first_zero_after(raw, wall)
         d = (tz - wall) if tz is not None else float("inf")
         print(f"MEASURED failsafe {what}: first all-zero RawCommand {d * 1000:.0f} ms after the last message "
-              f"(timeout {timeout * 1000:.0f} ms)", flush=True)
+              f"(timeout {timeout * 1000:.0f} ms); the test's own sends over the 1.5 s before it: {len(sent)}, "
+              f"largest gap {1000 * max(gaps, default=float('nan')):.0f} ms", flush=True)
+        if not ok_before or not timeout - 0.005 <= d <= timeout + 0.140:
+            print(f"  RawCommands over [last - 0.5 s, last + 0.3 s]: {timeline(raw, wall - 0.5, wall + 0.3)}; "
+                  f"over [last + timeout - 0.2 s, + 0.2 s]: {timeline(raw, wall + timeout - 0.2, wall + timeout + 0.2)}",
+                  flush=True)
         # >= the timeout (the firmware stamps arrival at its next cycle, after our send); <= timeout
         # + one period (arrival stamp) + one period (detection) + 100 ms for the emulated VM.
         check(timeout - 0.005 <= d <= timeout + 0.040 + 0.100,

@@ -124,14 +124,23 @@ TEST(NavSource, DvlDeadReckoningMovesThePositionAlongTheHeading) {
   EXPECT_NEAR(s.nu[0], 0.5, 0.02) << "body forward velocity";
   EXPECT_NEAR(s.nu[1], 0.0, 0.02);
   EXPECT_EQ(s.valid_mask & 0x1C7U, 0x1C7U) << "x, y, z and u, v, w valid";
-  // Bottom lock lost: the horizontal std grows (CV model) until position is no longer offered.
+  // Bottom lock lost: the horizontal velocity's std grows (CV model) past v_std_max 0.2 m/s
+  // after ~2 s: position control is no longer offered (it needs u, v), while the position's std
+  // is still below xy_std_max; the fused sample then has no x, y, u, v.
   r.dvl.lock = false;
   int cycles = 0;
   while (r.nav.availability().position && cycles < 2000) {
     r.tick();
     ++cycles;
   }
-  EXPECT_LT(cycles, 2000);
+  EXPECT_GE(cycles, 95);
+  EXPECT_LE(cycles, 102);
+  EXPECT_FALSE(r.nav.availability().velocity);
+  EXPECT_LT(r.nav.horizontal_std_m(), 1.0);
+  s = r.tick();
+  EXPECT_EQ(s.valid_mask & 0x1C7U, 0x104U) << "z and w only";
+  // On: the position's own std passes xy_std_max after ~5.3 s.
+  for (int k = 0; k < 2000 && r.nav.filter().validity().horizontal_position(); ++k) r.tick();
   EXPECT_GT(r.nav.horizontal_std_m(), 1.0 - 1e-9);
   EXPECT_GT(r.nav.counters().dvl_no_lock, 0U);
   EXPECT_TRUE(r.nav.availability().depth) << "depth stays";
@@ -219,14 +228,56 @@ TEST(NavApp, PosHoldFallsBackToAltHoldWhenTheDvlLosesLock) {
   r.texts();
   r.dvl.lock = false;
   int cycles = 0;
+  bool always_armed = true;
   while (r.app->mode() == rov::fw::FlightMode::kPosHold && cycles < 2000) {
     r.tick();
     ++cycles;
+    always_armed = always_armed && r.app->state().armed;
   }
   EXPECT_EQ(r.app->mode(), rov::fw::FlightMode::kAltHold);
   EXPECT_NE(r.texts().find("Position lost: POSHOLD -> ALT_HOLD"), std::string::npos);
+  EXPECT_TRUE(always_armed) << "POSHOLD's controller never stepped without u, v (that would be a stale sample)";
   EXPECT_TRUE(r.app->state().armed);
+  // The horizontal velocity goes first: its std passes v_std_max 0.2 m/s after
+  // (0.2^2 - P_vv) / q = 2 s of dead reckoning (q 0.02 m^2/s^3), before the position's
+  // (q t^3 / 3 = 1 m^2 after 5.3 s); POSHOLD needs both.
+  EXPECT_GE(cycles, 95);
+  EXPECT_LE(cycles, 102);
   EXPECT_TRUE(r.app->nav_availability().depth);
+}
+
+TEST(NavApp, PosHoldAfterADvlOutageRestartsThePositionWhereTheEstimateIs) {
+  NavRig r;
+  r.dvl.u_m_s = 0.3;  // moving forward (north, heading 0) on the DVL: the estimate leaves the origin
+  for (int k = 0; k < 50; ++k) r.tick();
+  EXPECT_EQ(r.cmd("mode POSHOLD"), "ok mode POSHOLD");
+  EXPECT_EQ(r.cmd("arm"), "ok armed");
+  r.dvl.lock = false;
+  for (int k = 0; k < 2000 && r.app->mode() == rov::fw::FlightMode::kPosHold; ++k) r.tick();
+  ASSERT_EQ(r.app->mode(), rov::fw::FlightMode::kAltHold);
+  // On for 10 s more: the CV model's P_pp = q t^3 / 3 drops to q t^3 / 12 when the DVL's velocity
+  // returns (nav_filter.hpp), so only an outage longer than ~7.3 s keeps the position lost.
+  for (int k = 0; k < 500; ++k) r.tick();
+  EXPECT_EQ(r.cmd("mode POSHOLD").rfind("error", 0), 0U) << "no DVL: the position cannot restart";
+  r.texts();
+  r.dvl.u_m_s = 0.0;
+  r.dvl.lock = true;
+  for (int k = 0; k < 20; ++k) r.tick();
+  ASSERT_FALSE(r.app->nav_availability().position) << "the DVL's velocity alone does not bring the position back";
+  ASSERT_TRUE(r.app->nav_availability().velocity);
+  const double x_est = r.nav->filter().position_m()(0);
+  EXPECT_GT(x_est, 1.0) << "dead-reckoned forward at 0.3 m/s and on through the outage";
+  EXPECT_EQ(r.cmd("mode POSHOLD"), "ok mode POSHOLD");
+  EXPECT_NE(r.texts().find("Position estimate restarted"), std::string::npos);
+  EXPECT_TRUE(r.app->nav_availability().position);
+  EXPECT_LT(r.nav->horizontal_std_m(), 0.01) << "the std is the start's again (p0_std_xy_m 0)";
+  EXPECT_NEAR(r.app->reference().r(0), x_est, 1e-9) << "POSHOLD holds where the estimate is, not at the origin";
+  EXPECT_NEAR(r.app->reference().r(1), r.nav->filter().position_m()(1), 1e-9);
+  for (int k = 0; k < 5; ++k) r.tick();
+  EXPECT_EQ(r.app->mode(), rov::fw::FlightMode::kPosHold);
+  EXPECT_NE(r.cmd("status").find("nav_position_restarts=1"), std::string::npos);
+  EXPECT_EQ(r.cmd("mode POSHOLD"), "ok mode POSHOLD") << "already in it: no second restart";
+  EXPECT_NE(r.cmd("status").find("nav_position_restarts=1"), std::string::npos);
 }
 
 }  // namespace

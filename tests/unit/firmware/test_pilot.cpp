@@ -143,6 +143,52 @@ TEST(PilotModes, AltHoldIntegratesTheClimbStickAndHoldsDepthWhenReleased) {
   EXPECT_DOUBLE_EQ(m.update(in, eta, deliv, p, 0.02, rs).r(2), 10.0) << "a set depth is not pulled back";
 }
 
+// The climb stick through the controller's reference model (34) (omega_0 0.4 rad/s, zeta 1,
+// integrated here at 1 ms): x_d moves at the commanded rate as the closed form of a critically
+// damped model driven by the lead-compensated ramp says, x_d' = v (1 - e^{-w t} (1 - w t));
+// without the lead it would be v (1 - e^{-w t} (1 + w t)), 34 % of v after 3 s.
+TEST(PilotModes, ClimbStickDrivesTheReferenceModelAtTheCommandedRate) {
+  PilotModes m;
+  Vec6 eta = Vec6::Zero();
+  eta(2) = 3.0;
+  m.enter(FlightMode::kAltHold, eta);
+  OperatorParams p;
+  p.pilot_gain = 0.5;
+  p.pilot_speed_up_m_s = 0.5;  // down at 0.25 m/s at full stick
+  rov::fw::StickInput in;
+  in.heave_up = -1.0;
+  const double w = 0.4, v = 0.25;
+  PilotModes::ReferenceState rs;
+  rs.valid = PilotModes::kDepthDofs;
+  rs.omega0(2) = w;
+  rs.x_d(2) = 3.0;
+  double worst = 0.0;
+  for (int k = 1; k <= 150; ++k) {  // 3 s of 20 ms cycles
+    const auto out = m.update(in, eta, Vec6::Zero(), p, 0.02, rs);
+    EXPECT_NEAR(out.r(2) - m.reference()(2), 2.0 / w * v, 1e-12) << "the lead 2 zeta / omega_0 x rate";
+    for (int j = 0; j < 20; ++j) {
+      const double acc = w * w * (out.r(2) - rs.x_d(2)) - 2.0 * w * rs.xdot_d(2);
+      rs.xdot_d(2) += acc * 1e-3;
+      rs.x_d(2) += rs.xdot_d(2) * 1e-3;
+    }
+    eta(2) = rs.x_d(2);  // the vehicle follows x_d
+    const double t = 0.02 * k;
+    worst = std::max(worst, std::fabs(rs.xdot_d(2) - v * (1.0 - std::exp(-w * t) * (1.0 - w * t))));
+  }
+  EXPECT_LT(worst, 0.01 * v) << "x_d' against the closed form";
+  EXPECT_GT(rs.xdot_d(2), 0.99 * v) << "the commanded rate after 3 s";
+  // Released: no lead, the reference stops where the model comes to rest.
+  in.heave_up = 0.0;
+  const auto out = m.update(in, eta, Vec6::Zero(), p, 0.02, rs);
+  EXPECT_DOUBLE_EQ(out.r(2), rs.x_d(2) + rs.xdot_d(2) / w);
+  EXPECT_DOUBLE_EQ(out.r(2), m.reference()(2));
+  // No lead without the model's state (DOF not controlled yet) or on a DOF without a stick.
+  in.heave_up = -1.0;
+  const auto out2 = m.update(in, eta, Vec6::Zero(), p, 0.02);
+  EXPECT_DOUBLE_EQ(out2.r(2), m.reference()(2));
+  EXPECT_DOUBLE_EQ(out2.r(0), eta(0));
+}
+
 TEST(PilotModes, ClimbStickCannotLeadAStuckVehicleByMoreThanOneMetre) {
   PilotModes m;
   Vec6 eta = Vec6::Zero();
