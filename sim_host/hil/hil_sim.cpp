@@ -105,7 +105,8 @@ double wrap360(double deg) {
   return h;
 }
 
-/// The operator: arms the firmware at arm_at_s, selects [hil] operator_mode if set (ALT_HOLD
+/// The operator: arms the firmware at arm_at_s (for ALT_HOLD and POSHOLD once its `status`
+/// shows the depth, or the position, they need), selects [hil] operator_mode if set (ALT_HOLD
 /// and POSHOLD: then the first set-point's depth and each later change go as `depth M`), then
 /// sends each set-point's heading at its time. A heading change beyond 170 deg goes as several `heading` lines in one
 /// write (the firmware takes the nearest equivalent angle per line and reads up to 4 lines per cycle, so they land in
@@ -118,6 +119,19 @@ class Operator {
   void run() {
     sleep_until(start_ns_ + static_cast<std::int64_t>(arm_at_s_ * 1e9));
     const std::int64_t give_up = mono_ns() + 60'000'000'000;
+    const bool depth_mode = mode_ == "ALT_HOLD" || mode_ == "POSHOLD";
+    if (depth_mode) {
+      // As an operator would: arm once the firmware has the depth (and, for POSHOLD, the
+      // position) its mode needs; the sensors come up a moment after the firmware starts.
+      const std::int64_t w0 = mono_ns();
+      const char* need = mode_ == "POSHOLD" ? "nav_position=ok" : "nav_depth=ok";
+      while (!g_stop.load() && !stop_.load() && mono_ns() < give_up &&
+             send_lines(path_, {"status"}).find(need) == std::string::npos) {
+        ::usleep(100'000);
+      }
+      std::printf("rov_sim hil: operator: %s after %.2f s\n", need, static_cast<double>(mono_ns() - w0) * 1e-9);
+      std::fflush(stdout);
+    }
     while (!g_stop.load() && !stop_.load() && mono_ns() < give_up) {
       (void)send_lines(path_, {"clear"});
       const std::int64_t t = mono_ns();
@@ -133,7 +147,6 @@ class Operator {
     }
     const std::int64_t t0 = t0_ns_.load();
     if (t0 == 0) return;
-    const bool depth_mode = mode_ == "ALT_HOLD" || mode_ == "POSHOLD";
     if (!mode_.empty()) {
       std::string r = send_lines(path_, {"mode " + mode_});
       while (!r.empty() && r.back() == '\n') r.pop_back();

@@ -246,24 +246,34 @@ def test_attitude(a):
 
 def test_drills(a):
     out = os.path.join(a.workdir, "drills")
-    run = Run(a, out, operator=True)
-    dur = run.duration()
-    check(run.wait_armed(), "the simulator armed the firmware")
-    # Poll `status` for the silent ESC (fault esc_silent on index 2 at scenario time 4 s).
-    t_seen = None
-    if run.armed_at is not None:
-        while time.monotonic() < run.armed_at + 3.5:
-            time.sleep(0.02)
-        while time.monotonic() < run.armed_at + 6.0:
-            try:
-                st = command(run.sock, "status")
-            except OSError:
-                st = ""
-            if "esc3=silent" in st:
-                t_seen = time.time()
-                break
-            time.sleep(0.01)
-    rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+    for attempt in (1, 2):
+        run = Run(a, out, operator=True)
+        dur = run.duration()
+        armed = run.wait_armed()
+        # Poll `status` for the silent ESC (fault esc_silent on index 2 at scenario time 4 s).
+        t_seen = None
+        if run.armed_at is not None:
+            while time.monotonic() < run.armed_at + 3.5:
+                time.sleep(0.02)
+            while time.monotonic() < run.armed_at + 6.0:
+                try:
+                    st = command(run.sock, "status")
+                except OSError:
+                    st = ""
+                if "esc3=silent" in st:
+                    t_seen = time.time()
+                    break
+                time.sleep(0.01)
+        rc_sim, rc_fw, frames = run.stop(sim_timeout=dur + 60)
+        # An emulator stall (>= 3 MRU periods) before the drill's own MRU silence at 8 s disarms the
+        # firmware on motion_stale, as it must, and leaves nothing to drill: once more, never twice.
+        stall = stall_time(os.path.join(out, "telemetry.csv"), 7.9)
+        if stall is None or attempt == 2:
+            break
+        print(f"VM STALL: the firmware disarmed on motion_stale at scenario time {stall:.2f} s "
+              f"({next((l for l in run.lines if 'periods missed' in l), '')}); the drills once more", flush=True)
+    check(armed, "the simulator armed the firmware")
+    check(stall is None, "no motion_stale disarm from an emulator stall before the MRU drill")
     check(rc_sim == 0, f"rov_sim hil exit status 0 (got {rc_sim})")
     cs = run.cs
     # ESC index 2 = node 32: its last esc.Status on the bus before the fault.

@@ -431,8 +431,10 @@ def test_gcs(a):
 
         # Pilot-input failsafe: armed in MANUAL with forward stick, then the sticks stop.
         fs = {}
+        thrust_from = {}  # wall time the drill's forward stick went out
         if arm_over_link(gcs, rig, "pilot failsafe drill"):
             gcs.sticks = {"x": 400}
+            thrust_from["pilot"] = time.time()
             time.sleep(1.0)
             t_fs = time.monotonic()
             gcs.sticks = None
@@ -447,6 +449,7 @@ def test_gcs(a):
         time.sleep(0.3)
         if arm_over_link(gcs, rig, "GCS failsafe drill"):
             gcs.sticks = {"x": 400}
+            thrust_from["gcs"] = time.time()
             time.sleep(1.0)
             decoy = Gcs(sysid=254, compid=190)  # a second GCS with another sysid: not ours
             gcs.heartbeats = False
@@ -478,7 +481,10 @@ def test_gcs(a):
         _, wall = fs[key]
         sent = [t for t in gcs.sent_wall[key] if wall - 1.5 <= t <= wall]
         gaps = [b - a_ for a_, b in zip(sent, sent[1:])]
-        ok_before = nonzero_before(raw, wall - 0.5, wall + timeout - 0.1)
+        # From 0.5 s before the last message, but not before the drill's forward stick had reached the
+        # thrusters (the last heartbeat, at 1 Hz, can come just after the arm, before any stick).
+        t_from = max(wall - 0.5, thrust_from.get(key, wall) + 0.3)
+        ok_before = nonzero_before(raw, t_from, wall + timeout - 0.1)
         check(ok_before, f"{what}: thrust commanded (forward stick) from before the loss until shortly before the timeout")
         tz = first_zero_after(raw, wall)
         d = (tz - wall) if tz is not None else float("inf")
