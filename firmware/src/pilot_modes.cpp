@@ -99,8 +99,8 @@ void PilotModes::hold(const Vec6& eta) {
   stick_ = 0U;
 }
 
-void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta, double lead, double dt_s,
-                            const ReferenceState& rs) {
+double PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta, double lead, double dt_s,
+                              const ReferenceState& rs) {
   const std::uint32_t bit = 1U << static_cast<unsigned>(i);
   if (!deflected && (stick_ & bit) != 0U && (rs.valid & bit) != 0U && rs.omega0(i) > 0.0) {
     // Released: where the critically damped reference model comes to rest from (x_d, x_d')
@@ -109,7 +109,7 @@ void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta,
     if (std::isfinite(stop)) r_(i) = stop;
   }
   stick_ = deflected ? (stick_ | bit) : (stick_ & ~bit);
-  if (!(std::isfinite(dt_s) && dt_s > 0.0) || !deflected || !std::isfinite(eta(i)) || !std::isfinite(rate)) return;
+  if (!(std::isfinite(dt_s) && dt_s > 0.0) || !deflected || !std::isfinite(eta(i)) || !std::isfinite(rate)) return 0.0;
   // A critically damped reference model follows a ramp of slope `rate` 2 zeta / omega_0 x rate
   // behind it (the steady state of x_d'' = omega_0^2 (r - x_d) - 2 zeta omega_0 x_d'): with the
   // translational omega_0 of 0.3-0.4 rad/s that is 5 s of lag, and x_d reaches only a third of
@@ -117,9 +117,8 @@ void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta,
   // reference makes x_d follow the ramp itself: x_d' = rate (1 - e^{-w t} (1 - w t)), the
   // commanded rate at t = 1/omega_0 (peak 1.14 x at 2/omega_0). The integrator and its lead
   // limit are unchanged; the release stop above uses the model's own state.
-  if ((rs.valid & bit) != 0U && rs.omega0(i) > 0.0 && std::isfinite(rs.zeta(i)) && rs.zeta(i) > 0.0) {
-    ff_(i) = 2.0 * rs.zeta(i) / rs.omega0(i) * rate;
-  }
+  const bool model = (rs.valid & bit) != 0U && rs.omega0(i) > 0.0 && std::isfinite(rs.zeta(i)) && rs.zeta(i) > 0.0;
+  const double rate_lead = model ? 2.0 * rs.zeta(i) / rs.omega0(i) * rate : 0.0;
   const double next = r_(i) + rate * dt_s;
   // The stick may not push the reference further than `lead` ahead of the vehicle; a
   // reference already further (set directly) is not pulled back.
@@ -128,12 +127,13 @@ void PilotModes::rate_stick(int i, double rate, bool deflected, const Vec6& eta,
   } else {
     r_(i) = std::min(r_(i), std::max(next, eta(i) - lead));
   }
+  return rate_lead;
 }
 
 PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, const Vec6& deliverable,
                                       const OperatorParams& p, double dt_s, const ReferenceState& rs) {
   Output out;
-  ff_.setZero();
+  Vec6 rate_lead = Vec6::Zero();
   const double gain = std::clamp(p.pilot_gain, 0.0, 1.0);
   const double scale = gain * std::clamp(p.pilot_wrench_fraction, 0.0, 1.0);
   out.feedforward(0) = in.surge * scale * deliverable(0);
@@ -159,14 +159,15 @@ PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, con
   if (!depth_mode) r_(2) = eta(2);
   r_(3) = 0.0;
   r_(4) = 0.0;
-  rate_stick(5, in.yaw * gain * p.max_yaw_rate_deg_s * kDegToRad, in.yaw != 0.0, eta, kMaxYawLeadRad, dt_s, rs);
+  rate_lead(5) =
+      rate_stick(5, in.yaw * gain * p.max_yaw_rate_deg_s * kDegToRad, in.yaw != 0.0, eta, kMaxYawLeadRad, dt_s, rs);
   out.dofs = kAttitudeDofs;
   if (depth_mode) {
     // Climb rate: stick up = ascend = -z. PILOT_SPEED_DN 0 means "as PILOT_SPEED_UP" ([ALT]).
     const double up = std::max(p.pilot_speed_up_m_s, 0.0);
     const double dn = p.pilot_speed_dn_m_s > 0.0 ? p.pilot_speed_dn_m_s : up;
     const double z_rate = -in.heave_up * gain * (in.heave_up > 0.0 ? up : dn);
-    rate_stick(2, z_rate, in.heave_up != 0.0, eta, kMaxDepthLeadM, dt_s, rs);
+    rate_lead(2) = rate_stick(2, z_rate, in.heave_up != 0.0, eta, kMaxDepthLeadM, dt_s, rs);
     out.feedforward(2) = 0.0;
     out.dofs = kDepthDofs;
   }
@@ -176,13 +177,13 @@ PilotModes::Output PilotModes::update(const StickInput& in, const Vec6& eta, con
     const double u_b = in.surge * v, v_b = in.sway * v;
     const double c = std::cos(eta(5)), sn = std::sin(eta(5));
     const bool moving = in.surge != 0.0 || in.sway != 0.0;
-    rate_stick(0, c * u_b - sn * v_b, moving, eta, kMaxPositionLeadM, dt_s, rs);
-    rate_stick(1, sn * u_b + c * v_b, moving, eta, kMaxPositionLeadM, dt_s, rs);
+    rate_lead(0) = rate_stick(0, c * u_b - sn * v_b, moving, eta, kMaxPositionLeadM, dt_s, rs);
+    rate_lead(1) = rate_stick(1, sn * u_b + c * v_b, moving, eta, kMaxPositionLeadM, dt_s, rs);
     out.feedforward(0) = 0.0;
     out.feedforward(1) = 0.0;
     out.dofs = kPositionDofs;
   }
-  out.r = r_ + ff_;
+  out.r = r_ + rate_lead;
   out.closed_loop = true;
   return out;
 }

@@ -157,16 +157,15 @@ class PilotModes {
   [[nodiscard]] const Vec6& reference() const { return r_; }
 
  private:
-  /// One DOF driven by a rate stick: integrates rate into r_(i) (lead-limited against eta(i)),
-  /// sets the output's rate lead ff_(i) while deflected, and at release puts r_(i) where the
-  /// reference model comes to rest.
-  void rate_stick(int i, double rate, bool deflected, const Vec6& eta, double lead, double dt_s,
-                  const ReferenceState& rs);
+  /// One DOF driven by a rate stick: integrates rate into r_(i) (lead-limited against eta(i))
+  /// and at release puts r_(i) where the reference model comes to rest. Returns the rate lead
+  /// to add to the output while the stick is deflected (0 otherwise).
+  double rate_stick(int i, double rate, bool deflected, const Vec6& eta, double lead, double dt_s,
+                    const ReferenceState& rs);
 
   FlightMode mode_ = FlightMode::kStabilize;
   Vec6 r_ = Vec6::Zero();
   std::uint32_t stick_ = 0U;  ///< bit i: DOF i's rate stick was deflected in the last update
-  Vec6 ff_ = Vec6::Zero();    ///< rate lead 2 zeta / omega_0 x rate added to the output this cycle
 };
 
 }  // namespace rov::fw

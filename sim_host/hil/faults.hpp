@@ -68,8 +68,9 @@ struct HilSpec {
   double esc_rate_hz = 20.0;
   double esc_timeout_s = 0.5;
   /// [hil] operator_mode: the flight mode the command-socket operator selects right after the
-  /// arm ("" none; MANUAL, STABILIZE, ALT_HOLD, POSHOLD). With ALT_HOLD or POSHOLD it also sends
-  /// each set-point's depth (`depth M`) when it changes, as it sends the headings.
+  /// arm ("" none; MANUAL, STABILIZE, ALT_HOLD, POSHOLD). With ALT_HOLD or POSHOLD it arms only
+  /// once the firmware has the depth (position) the mode needs, and sends the first set-point's
+  /// depth and each later change (`depth M`), as it sends the headings.
   std::string operator_mode;
   std::vector<Fault> faults;
 };

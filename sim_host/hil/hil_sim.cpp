@@ -108,9 +108,10 @@ double wrap360(double deg) {
 /// The operator: arms the firmware at arm_at_s (for ALT_HOLD and POSHOLD once its `status`
 /// shows the depth, or the position, they need), selects [hil] operator_mode if set (ALT_HOLD
 /// and POSHOLD: then the first set-point's depth and each later change go as `depth M`), then
-/// sends each set-point's heading at its time. A heading change beyond 170 deg goes as several `heading` lines in one
-/// write (the firmware takes the nearest equivalent angle per line and reads up to 4 lines per cycle, so they land in
-/// one cycle): the continuous reference follows the set-point's yaw.
+/// sends each set-point's heading at its time. A heading change beyond 170 deg goes as
+/// several `heading` lines in one write (the firmware takes the nearest equivalent angle per
+/// line and reads up to 4 lines per cycle, so they land in one cycle): the continuous
+/// reference follows the set-point's yaw.
 class Operator {
  public:
   Operator(std::string socket_path, const ScenarioSpec& spec, double arm_at_s, std::string mode, std::int64_t start_ns)
