@@ -58,14 +58,6 @@ V_STD_MAX = 0.2  # the filter's v_std_max_m_s (nav_filter.hpp default)
 DEPTH_TIMEOUT = 0.5  # [nav] depth_timeout_s (the default)
 
 
-def free_tcp_port(host="127.0.0.1"):
-    """A TCP port free on host now (the A50's 16171 may be taken by a leftover process)."""
-    import socket
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((host, 0))
-        return s.getsockname()[1]
-
-
 def stick_travel(v, w, t_stick):
     """Where a rate stick held t_stick at rate v leaves the hold, from the stick's start: the
     controller's critically damped reference model (omega0 w) driven by the firmware's lead-
@@ -94,7 +86,7 @@ def main():
     if node is None:
         return rovtest.SKIP
     port = rovtest.free_udp_port()
-    dvl_port = free_tcp_port()
+    dvl_port = rovtest.free_tcp_port()
     out = os.path.join(a.workdir, "modes")
     fw_cfg = f"""[mavlink]
 bind = "127.0.0.1"

@@ -288,14 +288,23 @@ def python_can_raw_commands(iface="vcan0"):
                    can_filters=[{"can_id": (1030 << 8) | 10, "can_mask": 0x00FFFF7F, "extended": True}])
 
 
-def free_udp_port(host="127.0.0.1"):
-    """A UDP port nobody uses on `host` right now (the kernel's pick; tests use it at once), so a
-    leftover process on the default 14550 cannot break a test."""
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+def _free_port(kind, host):
+    s = socket.socket(socket.AF_INET, kind)
     s.bind((host, 0))
     port = s.getsockname()[1]
     s.close()
     return port
+
+
+def free_udp_port(host="127.0.0.1"):
+    """A UDP port nobody uses on `host` right now (the kernel's pick; tests use it at once), so a
+    leftover process on the default 14550 cannot break a test."""
+    return _free_port(socket.SOCK_DGRAM, host)
+
+
+def free_tcp_port(host="127.0.0.1"):
+    """The same for TCP (the DVL A50's 16171 may be taken by a leftover process)."""
+    return _free_port(socket.SOCK_STREAM, host)
 
 
 def vcan_present():
