@@ -116,8 +116,11 @@ void FirmwareApp::say(Severity sev, const char* fmt, ...) {
   t.severity = sev;
   va_list ap;
   va_start(ap, fmt);
-  std::vsnprintf(t.text, sizeof t.text, fmt, ap);
+  const int len = std::vsnprintf(t.text, sizeof t.text, fmt, ap);
   va_end(ap);
+  // STATUSTEXT carries 50 characters; a longer text is a defect of its wording, so it is counted
+  // (status_texts_truncated(), asserted zero by the unit tests for every text the app can say).
+  if (len < 0 || static_cast<std::size_t>(len) >= sizeof t.text) ++texts_truncated_;
   ++text_count_;
 }
 

@@ -70,10 +70,13 @@ class FirmwareApp final : public OperatorPort {
   bool pop_status_text(StatusText& out) override;
   OperatorParams& params() override { return params_; }
 
-  /// Queues a STATUSTEXT (printf-style, cut at 50 characters). The oldest is dropped when
-  /// the queue is full (counted).
+  /// Queues a STATUSTEXT (printf-style). The oldest is dropped when the queue is full
+  /// (counted). A text longer than 50 characters is cut and counted as truncated: every text
+  /// the firmware says is worded to fit (test_pilot.cpp: StatusTexts.*).
   void say(Severity sev, const char* fmt, ...) __attribute__((format(printf, 3, 4)));
   [[nodiscard]] std::uint64_t status_texts_dropped() const { return texts_dropped_; }
+  /// STATUSTEXTs that did not fit in 50 characters (or failed to format) and were cut.
+  [[nodiscard]] std::uint64_t status_texts_truncated() const { return texts_truncated_; }
   [[nodiscard]] FlightMode mode() const { return modes_.mode(); }
   [[nodiscard]] const LinkFailsafe& link_failsafe() const { return link_fs_; }
   [[nodiscard]] const PilotModes& pilot_modes() const { return modes_; }
@@ -156,6 +159,7 @@ class FirmwareApp final : public OperatorPort {
   std::array<StatusText, 16> texts_{};
   std::size_t text_head_ = 0, text_count_ = 0;
   std::uint64_t texts_dropped_ = 0;
+  std::uint64_t texts_truncated_ = 0;
   rov::hal::CycleReport last_{};
   bool last_stale_ = true;
   bool last_nonfinite_ = false;

@@ -50,7 +50,7 @@ const char* MotorTest::start(int motor, double throttle_pct, double seconds, std
   } else if (!std::isfinite(max_pct) || !std::isfinite(max_s) || max_pct < 0.0 || max_s <= 0.0) {
     why = "MOT_TEST_* limits invalid";
   } else if (std::fabs(throttle_pct) > max_pct) {
-    why = "throttle above MOT_TEST_MAX_PCT";
+    why = "throttle > MOT_TEST_MAX_PCT";
   } else if (seconds <= 0.0) {
     why = "time must be > 0 s";
   } else if (seconds > max_s) {

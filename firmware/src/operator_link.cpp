@@ -226,7 +226,8 @@ void OperatorLink::say(Severity sev, const char* a, const char* b) {
     ++own_count_;
   }
   t.severity = sev;
-  std::snprintf(t.text, sizeof t.text, "%s%s", a, b);
+  const int len = std::snprintf(t.text, sizeof t.text, "%s%s", a, b);
+  if (len < 0 || static_cast<std::size_t>(len) >= sizeof t.text) ++counters_.own_texts_truncated;
 }
 
 void OperatorLink::service(std::int64_t now_ns, bool (*stop)(const void*), const void* ctx) {

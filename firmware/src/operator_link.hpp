@@ -66,6 +66,7 @@ struct LinkCounters {
   std::uint64_t param_unknown = 0;  ///< READ/SET of a name or index we do not have (no answer)
   std::uint64_t status_texts = 0;   ///< STATUSTEXT sent
   std::uint64_t own_texts_dropped = 0;
+  std::uint64_t own_texts_truncated = 0;  ///< own STATUSTEXTs longer than 50 characters, cut (a wording defect)
   std::uint64_t tx_datagrams = 0;
   std::uint64_t tx_failed = 0;            ///< transport refused (no peer, EAGAIN, error)
   std::uint64_t tx_dropped_messages = 0;  ///< over the per-call datagram budget

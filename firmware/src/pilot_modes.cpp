@@ -62,12 +62,11 @@ OpReply PilotModes::can_enter(FlightMode m, const NavAvailability& nav) {
     case FlightMode::kAuto:
     case FlightMode::kGuided:
     case FlightMode::kCircle:
-      return {OpResult::kUnsupported, "mode not supported by this firmware"};
     case FlightMode::kSurface:
-      return {OpResult::kUnsupported, "SURFACE not supported by this firmware"};
     case FlightMode::kAcro:
     case FlightMode::kMotorDetect:
-      return {OpResult::kUnsupported, "mode not supported by this firmware"};
+      // Short: the app says "<MODE> refused: <why>" and MOTOR_DETECT leaves 28 characters.
+      return {OpResult::kUnsupported, "mode not supported"};
   }
   return {OpResult::kUnsupported, "unknown mode"};
 }

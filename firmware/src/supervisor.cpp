@@ -33,7 +33,7 @@ const char* Supervisor::request_arm(const SupervisorInputs& in) {
       if (!esc_alive(in, j)) return "an ESC is not reporting";
     }
   }
-  if (!allocation_ok_) return "the working thrusters cannot produce the controlled DOFs";
+  if (!allocation_ok_) return "too few working thrusters";
   if (in.bus_off) return "CAN bus-off";
   state_ = ArmState::kArmed;
   disarm_reason_ = "";
@@ -76,7 +76,7 @@ SupervisorOutput Supervisor::update(const SupervisorInputs& in) {
     const char* why = nullptr;
     if (in.motion_stale) why = "motion data stale";
     if (in.motion_frozen) why = "motion data frozen";
-    if (!allocation_ok_) why = "allocation impossible with the working thrusters";
+    if (!allocation_ok_) why = "too few working thrusters";
     if (in.bus_off) why = "CAN bus-off";
     if (why != nullptr) {
       state_ = ArmState::kDisarmed;

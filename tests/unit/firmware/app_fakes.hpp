@@ -79,6 +79,28 @@ class FakeBus final : public rov::hal::ThrusterOutput, public rov::hal::EscMonit
   }
 };
 
+/// Bus state for the supervisor (FirmwareApp's `bus`): bus-off when the test says so.
+class FakeBusHealth final : public rov::fw::BusHealth {
+ public:
+  bool off = false;
+  [[nodiscard]] bool bus_off() const override { return off; }
+};
+
+/// Pops every queued STATUSTEXT, newline-separated. Each must fit STATUSTEXT.text's 50
+/// characters uncut: the app counts a text its formatting had to cut (the text buffer holds
+/// 50, so the length of what comes out cannot show it).
+inline std::string drain_texts(rov::fw::FirmwareApp& app) {
+  std::string all;
+  rov::fw::StatusText t;
+  while (app.pop_status_text(t)) {
+    EXPECT_LE(std::strlen(t.text), 50U);
+    all += t.text;
+    all += '\n';
+  }
+  EXPECT_EQ(app.status_texts_truncated(), 0U) << "a STATUSTEXT longer than 50 characters was cut; texts:\n" << all;
+  return all;
+}
+
 struct Rig {
   rov::fw::FirmwareConfig cfg;
   FakeMru mru;
@@ -110,6 +132,13 @@ struct Rig {
     cmd("heading 120");
     for (int k = 0; k < ticks; ++k) tick();
     EXPECT_GT(bus.max_abs(), 0.0);
+  }
+  /// Armed after a GCS heartbeat and neutral sticks: the link failsafes are in force.
+  void arm_with_link() {
+    for (int k = 0; k < 3; ++k) tick();
+    app->gcs_heartbeat(now);
+    app->manual_control(rov::fw::PilotSticks{}, now);
+    EXPECT_TRUE(app->arm(true, false, true, now).ok());
   }
   std::string cmd(const char* line) {
     app->command(rov::fw::parse_command(line, std::strlen(line)), now, reply, sizeof reply);

@@ -77,9 +77,9 @@ TEST(MotorTest, RefusalsAreShortStaticReasons) {
       {0, 10, 1, false, kMaxPct, kMaxS, "no such motor"},
       {9, 10, 1, false, kMaxPct, kMaxS, "no such motor"},
       {-1, 10, 1, false, kMaxPct, kMaxS, "no such motor"},
-      {1, 30.01, 1, false, kMaxPct, kMaxS, "throttle above MOT_TEST_MAX_PCT"},
-      {1, -31, 1, false, kMaxPct, kMaxS, "throttle above MOT_TEST_MAX_PCT"},
-      {1, 101, 1, false, 150.0, kMaxS, "throttle above MOT_TEST_MAX_PCT"},  // max capped at 100
+      {1, 30.01, 1, false, kMaxPct, kMaxS, "throttle > MOT_TEST_MAX_PCT"},
+      {1, -31, 1, false, kMaxPct, kMaxS, "throttle > MOT_TEST_MAX_PCT"},
+      {1, 101, 1, false, 150.0, kMaxS, "throttle > MOT_TEST_MAX_PCT"},  // max capped at 100
       {1, 10, 0, false, kMaxPct, kMaxS, "time must be > 0 s"},
       {1, 10, -1, false, kMaxPct, kMaxS, "time must be > 0 s"},
       {1, 10, 10.5, false, kMaxPct, kMaxS, "time above MOT_TEST_MAX_S"},
@@ -95,7 +95,8 @@ TEST(MotorTest, RefusalsAreShortStaticReasons) {
     const char* why = m.start(c.motor, c.pct, c.s, 0, c.armed, c.max_pct, c.max_s);
     ASSERT_NE(why, nullptr) << c.why;
     EXPECT_STREQ(why, c.why);
-    EXPECT_LE(std::strlen(why), 50U);
+    // As the app says it (app.cpp; through the app: StatusTexts.EveryMotorTestTextFits).
+    EXPECT_LE(std::strlen("Motor test refused: ") + std::strlen(why), 50U) << why;
     EXPECT_FALSE(m.active());
     rov::hal::ThrusterSetpoints sp;
     EXPECT_FALSE(m.setpoints(1, false, sp));

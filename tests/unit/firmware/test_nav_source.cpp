@@ -180,12 +180,7 @@ struct NavRig {
     app->command(rov::fw::parse_command(line, std::strlen(line)), now, reply, sizeof reply);
     return reply;
   }
-  std::string texts() {
-    std::string all;
-    rov::fw::StatusText t;
-    while (app->pop_status_text(t)) all += std::string(t.text) + "\n";
-    return all;
-  }
+  std::string texts() { return rov::fw::testing::drain_texts(*app); }
 };
 
 TEST(NavApp, AltHoldHoldsTheDepthAndFallsBackToStabilizeWhenDepthGoesStale) {
@@ -278,6 +273,53 @@ TEST(NavApp, PosHoldAfterADvlOutageRestartsThePositionWhereTheEstimateIs) {
   EXPECT_NE(r.cmd("status").find("nav_position_restarts=1"), std::string::npos);
   EXPECT_EQ(r.cmd("mode POSHOLD"), "ok mode POSHOLD") << "already in it: no second restart";
   EXPECT_NE(r.cmd("status").find("nav_position_restarts=1"), std::string::npos);
+}
+
+// Every mode number QGroundControl could send, refused or entered, in each state of the
+// navigation sources, and the widest fallback text: each STATUSTEXT fits uncut (drain_texts
+// fails on a text the app had to cut at 50 characters).
+TEST(NavApp, EveryModeTextFitsAStatusText) {
+  NavRig r;
+  auto every_mode = [&r] {
+    std::string all;
+    for (std::uint32_t m = 0; m <= 256; ++m) {
+      (void)r.app->set_mode(m, true, r.now);
+      all += r.texts();  // after each: the app's queue holds 16
+    }
+    (void)r.app->set_mode(0xFFFFFFFFU, true, r.now);  // the widest unknown number
+    all += r.texts();
+    (void)r.app->set_mode(static_cast<std::uint32_t>(rov::fw::FlightMode::kStabilize), true, r.now);
+    all += r.texts();
+    return all;
+  };
+  // No depth sample and no DVL yet.
+  r.dvl.silent = true;
+  std::string t = every_mode();
+  EXPECT_NE(t.find("ALT_HOLD refused: ALT_HOLD needs a valid depth"), std::string::npos) << t;
+  EXPECT_NE(t.find("POSHOLD refused: POSHOLD needs a valid depth"), std::string::npos) << t;
+  EXPECT_NE(t.find("SURFTRAK refused: SURFTRAK needs a rangefinder"), std::string::npos) << t;
+  EXPECT_NE(t.find("MOTOR_DETECT refused: mode not supported"), std::string::npos) << t;
+  EXPECT_NE(t.find("SURFACE refused: mode not supported"), std::string::npos) << t;
+  EXPECT_NE(t.find("Mode 4294967295 refused: unknown mode"), std::string::npos) << t;
+  EXPECT_NE(t.find("Mode MANUAL"), std::string::npos) << t;
+  // Depth, no position.
+  for (int k = 0; k < 10; ++k) r.tick();
+  t = every_mode();
+  EXPECT_NE(t.find("POSHOLD refused: POSHOLD needs a valid position"), std::string::npos) << t;
+  EXPECT_NE(t.find("Mode ALT_HOLD"), std::string::npos) << t;
+  // Depth and position.
+  r.dvl.silent = false;
+  for (int k = 0; k < 20; ++k) r.tick();
+  t = every_mode();
+  EXPECT_NE(t.find("Mode POSHOLD"), std::string::npos) << t;
+  // The longest fallback: POSHOLD loses its depth.
+  ASSERT_EQ(r.cmd("mode POSHOLD"), "ok mode POSHOLD");
+  ASSERT_EQ(r.cmd("arm"), "ok armed");
+  r.texts();
+  r.depth.silent = true;
+  for (int k = 0; k < 100 && r.app->mode() == rov::fw::FlightMode::kPosHold; ++k) r.tick();
+  t = r.texts();
+  EXPECT_NE(t.find("Depth sensor error: POSHOLD -> STABILIZE"), std::string::npos) << t;
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "app_fakes.hpp"
 #include "link_failsafe.hpp"
@@ -266,8 +269,12 @@ TEST(PilotModes, DepthAndPositionModesRefusedWithoutTheirSensors) {
   EXPECT_STRNE(a.why, "");
   EXPECT_EQ(PilotModes::can_enter(FlightMode::kPosHold).result, rov::fw::OpResult::kDenied);
   EXPECT_NE(PilotModes::can_enter(static_cast<FlightMode>(77)).result, rov::fw::OpResult::kAccepted);
-  for (auto m : {FlightMode::kAltHold, FlightMode::kPosHold, FlightMode::kAcro, FlightMode::kSurface}) {
-    EXPECT_LE(std::strlen(PilotModes::can_enter(m).why), 50U);
+  for (auto m : {FlightMode::kAltHold, FlightMode::kPosHold, FlightMode::kAcro, FlightMode::kSurface,
+                 FlightMode::kMotorDetect}) {
+    // As the app says it: "<MODE> refused: <why>" (every mode number: NavApp.EveryModeTextFitsAStatusText).
+    EXPECT_LE(
+        std::strlen(rov::fw::to_string(m)) + std::strlen(" refused: ") + std::strlen(PilotModes::can_enter(m).why),
+        50U);
   }
 }
 
@@ -517,16 +524,9 @@ using rov::fw::OpResult;
 using rov::fw::testing::kPeriod;
 using rov::fw::testing::Rig;
 
-std::string drain_texts(rov::fw::FirmwareApp& app) {
-  std::string all;
-  rov::fw::StatusText t;
-  while (app.pop_status_text(t)) {
-    EXPECT_LE(std::strlen(t.text), 50U);
-    all += t.text;
-    all += '\n';
-  }
-  return all;
-}
+using rov::fw::testing::drain_texts;
+
+bool armed(const Rig& r) { return r.app->supervisor().state() == rov::fw::ArmState::kArmed; }
 
 rov::config::SixDofAllocator::Wrench wrench_of(const Rig& r) {
   rov::config::SixDofAllocator a;
@@ -612,11 +612,8 @@ TEST(OperatorApp, StabilizeYawStickTurnsTheReferenceAtTheCommandedRate) {
 
 TEST(OperatorApp, PilotInputLossDisarmsAtTheTimeout) {
   Rig r;
-  for (int k = 0; k < 3; ++k) r.tick();
-  rov::fw::PilotSticks s;
-  r.app->gcs_heartbeat(r.now);
-  r.app->manual_control(s, r.now);
-  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  r.arm_with_link();
+  ASSERT_TRUE(armed(r));
   const std::int64_t last_sticks = r.now;
   drain_texts(*r.app);
   std::int64_t disarmed_at = 0;
@@ -672,6 +669,182 @@ TEST(OperatorApp, MotorTestSpinsOneThrusterOnlyWhileDisarmed) {
   EXPECT_EQ(a.result, OpResult::kDenied);
   EXPECT_NE(drain_texts(*r.app).find("Motor test refused"), std::string::npos);
   EXPECT_EQ(r.cmd("motor-test 1 10 1"), std::string("error ") + a.why);
+}
+
+// --- Every STATUSTEXT fits uncut --------------------------------------------------------
+//
+// STATUSTEXT.text holds 50 characters. The app formats "<prefix>: <reason>" texts; these
+// tests make it say every arm refusal, disarm reason, motor-test refusal and failsafe of
+// supervisor.cpp, motor_test.cpp and link_failsafe.cpp, numbers at their widest, and
+// drain_texts fails on any text the app had to cut (status_texts_truncated()). Mode texts
+// for every mode number: test_nav_source.cpp, NavApp.EveryModeTextFitsAStatusText.
+
+/// With `fault(true)` arming is refused; without it the vehicle arms; with it again it
+/// disarms. The texts said meanwhile.
+template <typename Fault>
+std::string refused_then_disarmed(Rig& r, Fault fault) {
+  fault(true);
+  for (int k = 0; k < 5; ++k) r.tick();
+  EXPECT_FALSE(r.app->arm(true, false, true, r.now).ok());
+  fault(false);
+  for (int k = 0; k < 3; ++k) r.tick();
+  EXPECT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  fault(true);
+  for (int k = 0; k < 50 && armed(r); ++k) r.tick();
+  EXPECT_FALSE(armed(r));
+  return drain_texts(*r.app);
+}
+
+TEST(StatusTexts, EveryArmRefusalAndDisarmReasonFits) {
+  std::string all;
+  {
+    Rig r;
+    all += refused_then_disarmed(r, [&r](bool on) { r.mru.silent = on; });
+  }
+  {
+    Rig r;
+    all += refused_then_disarmed(r, [&r](bool on) { r.mru.frozen_values = on; });
+  }
+  {
+    Rig r;
+    rov::fw::testing::FakeBusHealth health;
+    r.app = std::make_unique<rov::fw::FirmwareApp>(r.cfg, r.mru, r.bus, &r.bus, &health, nullptr);
+    ASSERT_EQ(r.app->init(r.now), "");
+    all += refused_then_disarmed(r, [&health](bool on) { health.off = on; });
+  }
+  {  // an ESC that never reported; then the horizontal four (all the yaw) silent long enough to be failed
+    Rig r;
+    for (int k = 0; k < 3; ++k) r.tick(1U << 7);
+    EXPECT_FALSE(r.app->arm(true, false, true, r.now).ok());
+    for (int k = 0; k < 50; ++k) r.tick(0x0FU);
+    for (int k = 0; k < 3; ++k) r.tick();  // back, but failed until `clear`
+    EXPECT_FALSE(r.app->arm(true, false, true, r.now).ok());
+    all += drain_texts(*r.app);
+    EXPECT_EQ(r.cmd("clear"), "ok cleared");
+    for (int k = 0; k < 3; ++k) r.tick();
+    ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+    for (int k = 0; k < 50 && armed(r); ++k) r.tick(0x0FU);
+    all += drain_texts(*r.app);
+  }
+  for (const char* said :
+       {"Arm refused: no valid motion data", "Disarmed: motion data stale", "Disarmed: motion data frozen",
+        "Arm refused: an ESC is not reporting", "Arm refused: too few working thrusters",
+        "Disarmed: too few working thrusters", "Arm refused: CAN bus-off", "Disarmed: CAN bus-off",
+        "Alarm: motion_stale", "Alarm: mru_frozen", "Alarm: esc_silent", "Alarm: allocation", "Alarm: bus_off"}) {
+    EXPECT_NE(all.find(said), std::string::npos) << said << " not said; texts:\n" << all;
+  }
+}
+
+// Each of the supervisor's reasons alone, as the app says them ("Arm refused: <why>",
+// "Disarmed: <why>", app.cpp): a frozen MRU also makes its samples stale, so through the app
+// the arm refusal says "no valid motion data" and "motion data frozen" is reached only here.
+TEST(StatusTexts, EverySupervisorReasonFitsWithTheAppsPrefix) {
+  rov::fw::SupervisorConfig c;
+  c.thrusters = 8;
+  const auto fresh = [] {
+    rov::fw::SupervisorInputs in;
+    in.now_ns = 1'000'000'000;
+    in.motion_stale = false;
+    for (std::size_t j = 0; j < 8; ++j) {
+      in.esc_ever_seen[j] = true;
+      in.esc_last_seen_ns[j] = in.now_ns;
+    }
+    return in;
+  };
+  std::vector<rov::fw::SupervisorInputs> cases(5, fresh());
+  cases[0].motion_stale = true;
+  cases[1].motion_frozen = true;
+  cases[2].esc_ever_seen[7] = false;
+  cases[4].bus_off = true;  // cases[3]: the allocation, below
+  int reasons = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    rov::fw::Supervisor sup(c);
+    sup.start(0);
+    sup.set_allocation_ok(k != 3);
+    const char* why = sup.request_arm(cases[k]);
+    ASSERT_NE(why, nullptr) << k;
+    EXPECT_LE(std::strlen("Arm refused: ") + std::strlen(why), 50U) << why;
+    rov::fw::Supervisor armed_sup(c);
+    armed_sup.start(0);
+    ASSERT_EQ(armed_sup.request_arm(fresh()), nullptr);
+    armed_sup.set_allocation_ok(k != 3);
+    if (armed_sup.update(cases[k]).disarmed_now) {
+      EXPECT_LE(std::strlen("Disarmed: ") + std::strlen(armed_sup.last_disarm_reason()), 50U)
+          << armed_sup.last_disarm_reason();
+      ++reasons;
+    }
+  }
+  EXPECT_EQ(reasons, 4) << "stale, frozen, allocation and bus-off disarm; a silent ESC is left out";
+}
+
+TEST(StatusTexts, EveryMotorTestTextFits) {
+  Rig r;
+  for (int k = 0; k < 3; ++k) r.tick();
+  auto& p = r.app->params();
+  p.motor_test_max_throttle_pct = 100.0;
+  p.motor_test_max_s = 3600.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::string all;
+  struct Try {
+    int motor;
+    double pct, s;
+  };
+  for (const Try& t : {Try{0, 10, 1}, Try{9, 10, 1}, Try{std::numeric_limits<int>::min(), 10, 1}, Try{1, nan, 1},
+                       Try{1, -100.5, 1}, Try{1, 10, 0}, Try{1, 10, 3600.5}, Try{8, -100, 3600}}) {
+    (void)r.app->motor_test(t.motor, t.pct, t.s, r.now);
+    all += drain_texts(*r.app);
+  }
+  p.motor_test_max_s = 0.0;
+  (void)r.app->motor_test(1, 10, 1, r.now);
+  p.motor_test_max_s = 10.0;
+  ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+  (void)r.app->motor_test(1, 10, 1, r.now);
+  all += drain_texts(*r.app);
+  for (const char* said : {"Motor test refused: no such motor", "Motor test refused: throttle or time not finite",
+                           "Motor test refused: throttle > MOT_TEST_MAX_PCT", "Motor test refused: time must be > 0 s",
+                           "Motor test refused: time above MOT_TEST_MAX_S", "Motor test: motor 8 at -100% for 3600.0 s",
+                           "Motor test refused: MOT_TEST_* limits invalid", "Motor test refused: vehicle is armed"}) {
+    EXPECT_NE(all.find(said), std::string::npos) << said << " not said; texts:\n" << all;
+  }
+}
+
+TEST(StatusTexts, LinkFailsafeTextsFit) {
+  std::string all;
+  {  // the sticks stop, come back, then stop until the disarm
+    Rig r;
+    r.arm_with_link();
+    r.app->params().fs_pilot_input = FailsafeAction::kWarn;
+    for (int k = 0; k < 200; ++k) {  // 4 s: lost at FS_PILOT_TIMEOUT (3 s), warned only
+      r.app->gcs_heartbeat(r.now);
+      r.tick();
+    }
+    r.app->manual_control(rov::fw::PilotSticks{}, r.now);
+    r.app->gcs_heartbeat(r.now);
+    r.tick();
+    r.app->params().fs_pilot_input = FailsafeAction::kDisarm;
+    for (int k = 0; k < 300 && armed(r); ++k) {
+      r.app->gcs_heartbeat(r.now);
+      r.tick();
+    }
+    all += drain_texts(*r.app);
+  }
+  {  // the heartbeat stops, the sticks go on
+    Rig r;
+    for (int k = 0; k < 3; ++k) r.tick();
+    rov::fw::PilotSticks s;
+    r.app->gcs_heartbeat(r.now);
+    ASSERT_TRUE(r.app->arm(true, false, true, r.now).ok());
+    for (int k = 0; k < 400 && armed(r); ++k) {
+      r.app->manual_control(s, r.now);
+      r.tick();
+    }
+    (void)r.app->arm(false, false, false, r.now);
+    all += drain_texts(*r.app);
+  }
+  for (const char* said : {"Lost manual control", "Manual control regained", "Disarmed: pilot input failsafe",
+                           "GCS heartbeat lost", "Disarmed: GCS failsafe"}) {
+    EXPECT_NE(all.find(said), std::string::npos) << said << " not said; texts:\n" << all;
+  }
 }
 
 }  // namespace

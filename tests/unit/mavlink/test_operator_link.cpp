@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <set>
 #include <string>
 
@@ -365,6 +366,50 @@ TEST(OperatorLink, ParamSetAcceptedEchoedRefusedWithTheOldValueAndAReason) {
   r.cycle();
   EXPECT_DOUBLE_EQ(r.port.prm.max_yaw_rate_deg_s, 45.0);
   EXPECT_EQ(texts_of(r.take()), std::vector<std::string>{"PILOT_YAW_RATE: value out of range"});
+}
+
+// Every STATUSTEXT of the link's own (refused command parameters; every refusal of every
+// parameter) fits STATUSTEXT.text's 50 characters uncut: the link counts a text it had to cut.
+TEST(OperatorLink, EveryRefusalTextFitsUncut) {
+  Rig r;
+  r.deliver(r.gcs.heartbeat());
+  r.cycle();
+  std::size_t texts = 0;
+  auto send = [&r, &texts](const Bytes& b) {  // one at a time: the link's own queue holds 4
+    r.deliver(b);
+    r.cycle();
+    texts += texts_of(r.take()).size();
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  send(r.gcs.command(MAV_CMD_COMPONENT_ARM_DISARM, 2));
+  send(r.gcs.command(MAV_CMD_DO_SET_MODE, 0, 19));
+  send(r.gcs.command(MAV_CMD_DO_SET_MODE, MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 300));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 0, MOTOR_TEST_THROTTLE_PERCENT, 10, 1, 1));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 1, MOTOR_TEST_THROTTLE_PERCENT, 101, 1, 1));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 1, MOTOR_TEST_THROTTLE_PWM, 1000, 1, 1));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 1, MOTOR_TEST_THROTTLE_PILOT, 10, 1, 1));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 1, MOTOR_TEST_THROTTLE_PERCENT, 10, 0, 1));
+  send(r.gcs.command(MAV_CMD_DO_MOTOR_TEST, 1, MOTOR_TEST_THROTTLE_PERCENT, 10, 1, 2));
+  send(r.gcs.command(MAV_CMD_SET_MESSAGE_INTERVAL, -1, 1000));
+  send(r.gcs.command(MAV_CMD_REQUEST_MESSAGE, nan));
+  send(r.gcs.set_mode(19, 0));
+  EXPECT_EQ(texts, 12U);
+  // Every parameter, each way a set can be refused, disarmed and armed.
+  for (std::size_t i = 0; i < rov::fw::kParamCount; ++i) {
+    const rov::fw::ParamSpec& s = rov::fw::param_spec(i);
+    for (const bool armed : {false, true}) {
+      r.port.st.armed = armed;
+      send(r.gcs.param_set(s.name, 1.0F, MAV_PARAM_TYPE_UINT8));
+      send(r.gcs.param_set(s.name, nan));
+      send(r.gcs.param_set(s.name, static_cast<float>(s.min) + 0.5F));
+      send(r.gcs.param_set(s.name, static_cast<float>(s.max) * 2.0F + 1.0F));
+      send(r.gcs.param_set(s.name, static_cast<float>(s.min)));
+      send(r.gcs.param_set(s.name, static_cast<float>(s.max)));
+    }
+  }
+  EXPECT_GT(texts, 12U + 4U * rov::fw::kParamCount);
+  EXPECT_EQ(r.link.counters().own_texts_dropped, 0U);
+  EXPECT_EQ(r.link.counters().own_texts_truncated, 0U);
 }
 
 TEST(OperatorLink, StreamsCarryTheStateAtTheirRates) {
