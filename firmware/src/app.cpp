@@ -19,6 +19,11 @@ std::uint16_t required_motion_mask(std::uint32_t dof_mask) {
   return m;
 }
 
+std::uint16_t esc_pwm_us(const rov::core::ThrustCurve<double>& curve, bool reversed, double thrust_n) {
+  const double u = (reversed ? -1.0 : 1.0) * curve.command(thrust_n);
+  return static_cast<std::uint16_t>(std::lround(std::clamp(1500.0 + 400.0 * u, 1100.0, 1900.0)));
+}
+
 FirmwareApp::FirmwareApp(const FirmwareConfig& cfg, rov::hal::MotionSensor& sensor, rov::hal::ThrusterOutput& output,
                          const rov::hal::EscMonitor* escs, const BusHealth* bus, TelemetryLog* log)
     : cfg_(cfg),
@@ -311,8 +316,7 @@ void FirmwareApp::fill_state(std::int64_t now_ns) {
     const double f = j < sp.count ? sp.thrust[j] : 0.0;
     v.thrust_n[j] = f;
     // The ESC's command, as the thruster bus sends it (negated for a `reversed` thruster).
-    const double u = j < v.thrusters ? (cfg_.vehicle.thrusters[j].reversed ? -1.0 : 1.0) * curves_[j].command(f) : 0.0;
-    v.pwm_us[j] = static_cast<std::uint16_t>(std::lround(std::clamp(1500.0 + 400.0 * u, 1100.0, 1900.0)));
+    v.pwm_us[j] = j < v.thrusters ? esc_pwm_us(curves_[j], cfg_.vehicle.thrusters[j].reversed, f) : 1500;
   }
   v.escs_present = escs_ != nullptr && cfg_.require_escs;
   v.thrusters_failed = sup_.failed_mask();

@@ -177,4 +177,9 @@ class FirmwareApp final : public OperatorPort {
 /// rate of every controlled rotational DOF.
 std::uint16_t required_motion_mask(std::uint32_t dof_mask);
 
+/// SERVO_OUTPUT_RAW's value for one thruster [us]: the ESC command the thruster bus sends for
+/// `thrust_n` [N] on the thruster's curve (negated for a `reversed` thruster), as its
+/// PWM-equivalent 1500 + 400 u, rounded and clamped to 1100..1900.
+std::uint16_t esc_pwm_us(const rov::core::ThrustCurve<double>& curve, bool reversed, double thrust_n);
+
 }  // namespace rov::fw

@@ -847,4 +847,97 @@ TEST(StatusTexts, LinkFailsafeTextsFit) {
   }
 }
 
+// --- SERVO_OUTPUT_RAW: thrust -> PWM on the T200 curve ------------------------------------
+//
+// Reference data: shared/vehicles/bluerov2_heavy.md, section 5.6 "T200 static thrust curve":
+//  - table (b), Blue Robotics bench data fitted by [T200-fit], row 16 V: deadband 1472-1528 us,
+//    max forward 51.4 N, max reverse -39.9 N (the curve of sim_host/vehicles/bluerov2_heavy.toml);
+//  - (c), the [MG] thrust-vs-rpm map: rpm = 3659.9 u + 345.21 (u > 0.075),
+//    rpm = 3494.4 u - 433.50 (u < -0.075), |rpm| <= 3900; thrust [kgf] =
+//    4.7368e-7 rpm^2 - 1.9275e-4 rpm + 0.084452 (rpm > 0),
+//    -3.8442e-7 rpm^2 - 1.6186e-4 rpm - 0.039139 (rpm < 0). Its voltage and scale are not
+//    stated, so only its shape is used: thrust at u as a share of its own thrust at u = +-1,
+//    times the 16 V maxima of (b).
+// PWM = 1500 + 400 u (5.4, [AS] mixer).
+
+double mg_thrust_kgf(double u) {
+  if (std::fabs(u) <= 0.075) return 0.0;
+  if (u > 0.0) {
+    const double rpm = std::min(3659.9 * u + 345.21, 3900.0);
+    return 4.7368e-7 * rpm * rpm - 1.9275e-4 * rpm + 0.084452;
+  }
+  const double rpm = std::max(3494.4 * u - 433.50, -3900.0);
+  return -3.8442e-7 * rpm * rpm - 1.6186e-4 * rpm - 0.039139;
+}
+
+TEST(ServoOutput, PwmFollowsTheT200CurveOfTheVehicleFile) {
+  Rig r;
+  const auto c = rov::config::thrust_curve(r.cfg.vehicle.thrusters[0]);
+  ASSERT_DOUBLE_EQ(c.max_forward_n, 51.4) << "the 16 V row of 5.6 (b)";
+  ASSERT_DOUBLE_EQ(c.max_reverse_n, 39.9);
+  using rov::fw::esc_pwm_us;
+  // Zero thrust: stop (1500 us), not the deadband edge.
+  EXPECT_EQ(esc_pwm_us(c, false, 0.0), 1500);
+  // The end points: full forward and full reverse thrust, and beyond (saturated).
+  EXPECT_EQ(esc_pwm_us(c, false, 51.4), 1900);
+  EXPECT_EQ(esc_pwm_us(c, false, -39.9), 1100);
+  EXPECT_EQ(esc_pwm_us(c, false, 80.0), 1900);
+  EXPECT_EQ(esc_pwm_us(c, false, -80.0), 1100);
+  // The smallest thrust either way starts at the deadband's edge, 1528 / 1472 us at 16 V (b).
+  EXPECT_EQ(esc_pwm_us(c, false, 1e-6), 1528);
+  EXPECT_EQ(esc_pwm_us(c, false, -1e-6), 1472);
+  // Intermediate points: [MG]'s thrust at u = +-0.5 and +-0.75 must come out within 30 us of
+  // 1500 + 400 u. The firmware's quadratic-beyond-the-deadband curve differs from [MG]'s map
+  // by 15-29 us at these points (+29 / -28 us at |u| 0.5); a PWM linear in thrust would be
+  // 83 us off at u = 0.5.
+  constexpr double kTolUs = 30.0;
+  const double mg_fwd = mg_thrust_kgf(1.0), mg_rev = -mg_thrust_kgf(-1.0);
+  for (const double u : {0.5, 0.75, -0.5, -0.75}) {
+    const double f = u > 0.0 ? 51.4 * mg_thrust_kgf(u) / mg_fwd : 39.9 * mg_thrust_kgf(u) / mg_rev;
+    EXPECT_NEAR(esc_pwm_us(c, false, f), 1500.0 + 400.0 * u, kTolUs) << "u " << u << ", thrust " << f << " N";
+  }
+  // Monotonic in thrust across the range.
+  int last = 0;
+  for (double f = -45.0; f <= 55.0; f += 0.25) {
+    const int pwm = esc_pwm_us(c, false, f);
+    EXPECT_GE(pwm, last) << f;
+    last = pwm;
+  }
+  // A reversed thruster: the thruster bus sends the negated command for the same thrust
+  // (dronecan_thruster_bus.cpp, write()), so its PWM is the mirror image about 1500 us.
+  for (const double f : {0.0, 1e-6, -1e-6, 5.0, -5.0, 20.0, -20.0, 51.4, -39.9}) {
+    const int u14 = static_cast<int>(std::lround(-c.command(f) * 8191.0));  // the bus's RawCommand
+    EXPECT_EQ(esc_pwm_us(c, true, f), 3000 - esc_pwm_us(c, false, f)) << f;
+    EXPECT_NEAR(esc_pwm_us(c, true, f), 1500.0 + 400.0 * u14 / 8191.0, 0.5 + 400.0 / 8191.0) << f;
+  }
+}
+
+TEST(ServoOutput, TheStateCarriesEachThrustersPwmWithItsReversal) {
+  rov::fw::FirmwareConfig cfg;
+  std::string err;
+  ASSERT_TRUE(rov::fw::load_firmware_config(rov::fw::testing::kConfig, cfg, err)) << err;
+  cfg.vehicle.thrusters[2].reversed = true;  // T3
+  Rig r(cfg);
+  for (int k = 0; k < 3; ++k) r.tick();
+  r.app->params().motor_test_max_throttle_pct = 100.0;
+  struct Case {
+    int motor;
+    double pct;
+    int pwm;  ///< the tested motor's; every other one at 1500
+  };
+  for (const Case& k : {Case{1, 100, 1900}, Case{1, -100, 1100}, Case{3, 100, 1100}, Case{3, -100, 1900},
+                        Case{3, 50, 1300}, Case{2, 50, 1700}}) {
+    ASSERT_TRUE(r.app->motor_test(k.motor, k.pct, 1.0, r.now).ok());
+    r.tick();
+    const auto j = static_cast<std::size_t>(k.motor - 1);
+    EXPECT_EQ(r.app->state().pwm_us[j], k.pwm) << "motor " << k.motor << " at " << k.pct << " %";
+    EXPECT_EQ(r.app->state().pwm_us[j],
+              rov::fw::esc_pwm_us(rov::config::thrust_curve(cfg.vehicle.thrusters[j]), j == 2, r.bus.last.thrust[j]));
+    for (std::size_t i = 0; i < 8; ++i) {
+      if (i == j) continue;
+      EXPECT_EQ(r.app->state().pwm_us[i], 1500) << "motor " << i + 1;
+    }
+  }
+}
+
 }  // namespace
