@@ -323,10 +323,11 @@ test_deb() {
     not verify_unit "$d/verify/typo/rov-firmware.service" "$d/verify/typo.log"
   check "negative control: the verify check rejects a unit whose binary is missing" \
     not verify_unit "$d/verify/nobin/rov-firmware.service" "$d/verify/nobin.log"
-  # Exposure score (0 = locked down, 10 = unprotected); fails above 2.5.
-  systemd-analyze security --offline=yes --threshold=25 "$d/verify/ok/rov-firmware.service" > "$d/verify/security.log" 2>&1
+  # Exposure score (0 = locked down, 10 = unprotected; --threshold is in tenths): fails above
+  # the 2.0 README records (systemd 252), so any loosening of the unit shows here.
+  systemd-analyze security --offline=yes --threshold=20 "$d/verify/ok/rov-firmware.service" > "$d/verify/security.log" 2>&1
   local src=$?
-  check "systemd-analyze security: $(grep -o 'exposure level for [^:]*: [0-9.]*' "$d/verify/security.log" | sed 's/.*: //') <= 2.5" test $src -eq 0
+  check "systemd-analyze security: $(grep -o 'exposure level for [^:]*: [0-9.]*' "$d/verify/security.log" | sed 's/.*: //') <= 2.0" test $src -eq 0
 
   # --- the logrotate snippet: the telemetry log, SIGHUP to the main process afterwards ---
   local lr=$root$logrotate_conf
