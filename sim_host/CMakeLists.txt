@@ -8,7 +8,8 @@ target_link_libraries(rov_plant PUBLIC rov_core PRIVATE rov_warnings)
 add_library(rov_sim_lib STATIC src/paper.cpp src/nyquist.cpp src/atomic_file.cpp src/scenario.cpp src/nav_feed.cpp
             src/pilot_schedule.cpp)
 target_include_directories(rov_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# rov_firmware_lib: the firmware's navigation source (NavMotionSource) for scenarios with [nav].
+# rov_firmware_lib: the firmware's navigation source (NavMotionSource) for scenarios with [nav], and its
+# application (FirmwareApp) for scenarios with [[pilot]] rows.
 target_link_libraries(rov_sim_lib PUBLIC rov_core rov_hal rov_hal_sim rov_config rov_firmware_lib PRIVATE rov_warnings)
 
 add_executable(rov_sim src/main.cpp src/campaign.cpp src/run_plot.cpp)

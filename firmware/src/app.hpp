@@ -109,6 +109,8 @@ class FirmwareApp final : public OperatorPort {
   [[nodiscard]] const Controller& controller() const { return ctrl_; }
   [[nodiscard]] const rov::hal::CycleReport& last_report() const { return last_; }
   [[nodiscard]] const Cycle& control_cycle() const { return cycle_; }
+  [[nodiscard]] const Io& io() const { return io_; }
+  [[nodiscard]] const rov::config::SixDofAllocator& allocator() const { return alloc_; }
   [[nodiscard]] const Controller::Reference& reference() const { return ref_; }
   /// Extra status text (loop statistics) appended by the owner of the loop.
   void set_status_extra(const char* s) { extra_ = s; }

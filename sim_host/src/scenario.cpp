@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "app.hpp"
 #include "atomic_file.hpp"
 #include "csv_writer.hpp"
 #include "esc_model.hpp"
@@ -277,9 +278,70 @@ bool load_scenario(const std::string& path, ScenarioSpec& out, std::string& erro
     error = r.error();
     return false;
   }
+  if (!hil::load_pilot_spec(path, s.pilot, error)) return false;
   out = std::move(s);
   return true;
 }
+
+namespace {
+
+double wrap360(double deg) {
+  double h = std::fmod(deg, 360.0);
+  if (h < 0.0) h += 360.0;
+  return h;
+}
+
+/// What reaches rov_firmware's application before its cycle at now_ns (scenario.hpp, "Pilot
+/// flights"): everything rov_sim hil's operator and pilot sent before now_ns, in time order per
+/// sender, stamped now_ns as the firmware stamps what its loop reads.
+void piloted_inputs(fw::FirmwareApp& app, hil::PilotSchedule& pilot, const ScenarioSpec& spec, std::int64_t now_ns,
+                    std::int64_t& next_tick, std::size_t& next_sp, double& heading_deg, fw::PilotSticks& held) {
+  // The operator: each set-point's heading change as `heading DEG`, in steps of at most 170 deg
+  // (rov_sim hil's Operator).
+  while (next_sp < spec.setpoints.size() && std::llround(spec.setpoints[next_sp].t_s * 1e9) < now_ns) {
+    const double yaw_deg = spec.setpoints[next_sp].pose[5] / kDeg;
+    ++next_sp;
+    const double delta = yaw_deg - heading_deg;
+    if (std::fabs(delta) < 1e-9) continue;
+    const int parts = static_cast<int>(std::ceil(std::fabs(delta) / 170.0));
+    for (int j = 1; j <= parts; ++j) {
+      fw::Command c;
+      c.kind = fw::CommandKind::kHeading;
+      c.value = wrap360(heading_deg + delta * j / parts);
+      char reply[512];
+      app.command(c, now_ns, reply, sizeof reply);
+    }
+    heading_deg = yaw_deg;
+  }
+  // The pilot's ticks (PilotSchedule::kTickNs apart from scenario time 0).
+  for (; next_tick * hil::PilotSchedule::kTickNs < now_ns; ++next_tick) {
+    std::array<hil::PilotDatagram, hil::PilotSchedule::kMaxPerTick> out{};
+    const double t_tick = static_cast<double>(next_tick * hil::PilotSchedule::kTickNs) * 1e-9;
+    const std::size_t n = pilot.tick(next_tick, t_tick, out.data(), out.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const hil::PilotDatagram& d = out[i];
+      switch (d.kind) {
+        case hil::PilotDatagram::kManualControl:
+          held = fw::PilotSticks{d.in.x, d.in.y, d.in.z, d.in.r, d.in.buttons};
+          app.manual_control(held, now_ns);
+          break;
+        case hil::PilotDatagram::kHeartbeat:
+          app.gcs_heartbeat(now_ns);
+          break;
+        case hil::PilotDatagram::kCommandLong:
+          // As rov_firmware's operator link dispatches them (operator_link.cpp).
+          if (d.command == 176) {
+            (void)app.set_mode(static_cast<std::uint32_t>(d.param2), true, now_ns);
+          } else if (d.command == 400) {
+            (void)app.arm(d.param1 > 0.5F, false, true, now_ns);
+          }
+          break;
+      }
+    }
+  }
+}
+
+}  // namespace
 
 ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt) {
   ScenarioResult res;
@@ -376,6 +438,43 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   hal::MotionSensor& cycle_sensor = nav_src ? static_cast<hal::MotionSensor&>(*nav_src) : sensor;
   hal::ControlCycle<Controller, Io> cycle(ctrl, io, cycle_sensor, bank, 3);
 
+  // [[pilot]]: rov_firmware's application flies instead (scenario.hpp, "Pilot flights"); the
+  // rows below read its controller, Io and allocation.
+  const bool piloted = !spec.pilot.rows.empty();
+  fw::FirmwareConfig fw_cfg;
+  std::optional<fw::FirmwareApp> app;
+  std::optional<hil::PilotSchedule> pilot;
+  const auto dt_ns = static_cast<std::int64_t>(std::llround(spec.dt_s * 1e9));
+  if (piloted) {
+    if (spec.esc.enabled) {
+      res.summary.failure = "[[pilot]] rows are not flown with [sensors.esc]";
+      return res;
+    }
+    fw_cfg.vehicle = veh;
+    fw_cfg.rate_hz = 1.0 / spec.dt_s;
+    fw_cfg.controller = settings;
+    fw_cfg.require_escs = false;
+    app.emplace(fw_cfg, cycle_sensor, bank, nullptr, nullptr, nullptr);
+    if (nav_src) app->set_nav(&*nav_src);
+    if (const std::string e = app->init(-dt_ns); !e.empty()) {
+      res.summary.failure = "rov_firmware: " + e;
+      return res;
+    }
+    pilot.emplace(spec.pilot);
+    // Before scenario time 0: the pilot is heard (a HEARTBEAT, neutral sticks) and the firmware
+    // runs one disarmed cycle, so the operator's arm at 0 finds a sample.
+    app->gcs_heartbeat(-dt_ns);
+    app->manual_control(fw::PilotSticks{}, -dt_ns);
+    app->cycle(-dt_ns, spec.dt_s, false, 0);
+    if (const fw::OpReply a = app->arm(true, false, false, 0); !a.ok()) {
+      res.summary.failure = std::string("rov_firmware refused to arm: ") + a.why;
+      return res;
+    }
+  }
+  const Controller& rc = piloted ? app->controller() : ctrl;
+  const Io& ri = piloted ? app->io() : io;
+  const Alloc& ra = piloted ? app->allocator() : alloc;
+
   // Columns.
   auto& cols = res.columns;
   cols.push_back("t");
@@ -408,9 +507,11 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     for (const char* c : {"x_est", "y_est", "z_est", "u_est", "v_est", "w_est", "xy_std_m", "nav_valid"})
       cols.emplace_back(c);
   }
+  if (piloted) {
+    for (const char* c : {"mode", "armed", "pilot_x", "pilot_y", "pilot_z", "pilot_r"}) cols.emplace_back(c);
+  }
 
   const auto steps = static_cast<long>(std::llround(spec.duration_s / spec.dt_s));
-  const auto dt_ns = static_cast<std::int64_t>(std::llround(spec.dt_s * 1e9));
   res.rows.reserve(static_cast<std::size_t>(steps / std::max(1, opt.row_stride) + 1));
   std::array<double, 6> sum_e2{};
   std::array<double, 6> sum_e2_late{};
@@ -419,8 +520,8 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   bool split_taken = false;
   const int stride = std::max(1, opt.row_stride);
   for (int j = 0; j < Model::kParams; ++j) {
-    res.summary.theta_min[static_cast<std::size_t>(j)] = ctrl.theta_hat()(j);
-    res.summary.theta_max[static_cast<std::size_t>(j)] = ctrl.theta_hat()(j);
+    res.summary.theta_min[static_cast<std::size_t>(j)] = rc.theta_hat()(j);
+    res.summary.theta_max[static_cast<std::size_t>(j)] = rc.theta_hat()(j);
   }
   long saturated = 0;
   long error_cycles = 0;
@@ -441,14 +542,17 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     esc_report_t[j] = -1e9;
   }
   std::uint32_t failed_mask = 0;
+  std::int64_t next_tick = 0;                        // the pilot's next 25 Hz tick
+  double heading_deg = spec.initial_pose[5] / kDeg;  // the operator's last heading
+  fw::PilotSticks held{};                            // what the application holds
   long k = 0;
   for (; k < steps; ++k) {
     const double t = static_cast<double>(k) * spec.dt_s;
-    while (next_sp < spec.setpoints.size() && spec.setpoints[next_sp].t_s <= t + 1e-9) {
+    while (!piloted && next_sp < spec.setpoints.size() && spec.setpoints[next_sp].t_s <= t + 1e-9) {
       for (int i = 0; i < 6; ++i) ref.r(i) = spec.setpoints[next_sp].pose[static_cast<std::size_t>(i)];
       ++next_sp;
     }
-    const auto theta = ctrl.theta_hat();
+    const auto theta = rc.theta_hat();
     for (int j = 0; j < Model::kParams; ++j) {
       auto& lo = res.summary.theta_min[static_cast<std::size_t>(j)];
       auto& hi = res.summary.theta_max[static_cast<std::size_t>(j)];
@@ -460,11 +564,22 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
       for (int j = 0; j < Model::kParams; ++j) res.summary.theta_at_split[static_cast<std::size_t>(j)] = theta(j);
       split_taken = true;
     }
-    if (nav_src) (void)nav_src->update();
+    hal::CycleReport rep;
+    if (piloted) {
+      const std::int64_t now_ns = static_cast<std::int64_t>(k) * dt_ns;
+      piloted_inputs(*app, *pilot, spec, now_ns, next_tick, next_sp, heading_deg, held);
+      app->cycle(now_ns, spec.dt_s, false, 0);
+      fw::StatusText text;
+      while (app->pop_status_text(text)) {
+      }
+      rep = app->last_report();
+      if (!app->state().armed && res.summary.pilot_disarm_s < 0.0) res.summary.pilot_disarm_s = t;
+    }
+    if (!piloted && nav_src) (void)nav_src->update();
     // The loop owner's adaptation gates, as rov_firmware applies them ([controller.gate]).
     const bool shallow = cs.gate_min_depth_m > 0.0 && plant.eta()(2) < cs.gate_min_depth_m;
     const bool desat = cs.gate_min_desat_scale > 0.0 && io.last_scale() < cs.gate_min_desat_scale;
-    ctrl.set_adaptation_enabled(!shallow && !desat);
+    if (!piloted) ctrl.set_adaptation_enabled(!shallow && !desat);
     if (spec.esc.enabled && k > 0) {
       for (std::size_t j = 0; j < p && j < 8; ++j) {
         const bool tripped = follow.update(j, bank.last_command(j), esc_rpm[j], t - esc_report_t[j], spec.dt_s);
@@ -486,7 +601,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
       }
       if (!res.summary.failure.empty()) break;
     }
-    const auto rep = cycle.run_once(ref, spec.dt_s);
+    if (!piloted) rep = cycle.run_once(ref, spec.dt_s);
     if (!spec.esc.stuck.empty()) {  // a stuck ESC ignores its command
       std::array<double, VehiclePlant::kMaxThrusters> u{};
       bool any = false;
@@ -504,7 +619,15 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     } else if (nav_src && rep.controlled && res.summary.nav_first_controlled_s < 0.0) {
       res.summary.nav_first_controlled_s = t;
     }
-    if (!rep.controlled && !(nav_src && rep.stale)) {
+    if (piloted) {
+      // Open loop in MANUAL and zero thrust once disarmed are the firmware's decisions; a
+      // closed-loop mode of an armed vehicle that did not step is a failure as without a pilot.
+      if (app->state().armed && app->mode() != fw::FlightMode::kManual && !rep.controlled && !rep.stale) {
+        res.summary.failure = "the controller refused a step at t = " + std::to_string(t) + " s (fault bits " +
+                              std::to_string(rep.faults.bits()) + ")";
+        break;
+      }
+    } else if (!rep.controlled && !(nav_src && rep.stale)) {
       res.summary.failure = "the controller refused a step at t = " + std::to_string(t) + " s (fault bits " +
                             std::to_string(rep.faults.bits()) + ")";
       break;
@@ -514,20 +637,20 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     row.push_back(t);
     double psi = plant.eta()(5);
     for (int i = 0; i < 6; ++i) row.push_back(i == 5 ? psi : plant.eta()(i));
-    for (int i = 0; i < 6; ++i) row.push_back(ctrl.x_d()(i));
+    for (int i = 0; i < 6; ++i) row.push_back(rc.x_d()(i));
     for (int i = 0; i < 6; ++i) row.push_back(plant.nu()(i));
     // Commanded wrench: what the allocation asked of the thrusters (after desaturation).
     Alloc::Thrusts fc = Alloc::Thrusts::Zero();
     for (std::size_t j = 0; j < p; ++j) fc(static_cast<int>(j)) = bank.last_setpoints().thrust[j];
-    const auto tau_c = alloc.wrench(fc);
+    const auto tau_c = ra.wrench(fc);
     for (int i = 0; i < 6; ++i) row.push_back(tau_c(i));
     const auto tau = plant.wrench();
     for (int i = 0; i < 6; ++i) row.push_back(tau(i));
     for (std::size_t j = 0; j < p; ++j) row.push_back(fc(static_cast<int>(j)));
     for (std::size_t j = 0; j < p; ++j) row.push_back(plant.thrust(j));
     for (int j = 0; j < Model::kParams; ++j) row.push_back(theta(j));
-    for (int i = 0; i < 6; ++i) row.push_back(ctrl.f_a()(i));
-    row.push_back(io.last_scale());
+    for (int i = 0; i < 6; ++i) row.push_back(rc.f_a()(i));
+    row.push_back(ri.last_scale());
     if (current) {
       const Eigen::Vector3d v_c = current->velocity_ned();
       row.push_back(v_c(0));
@@ -545,6 +668,11 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
       const fw::NavAvailability a = nav_src->availability();
       row.push_back((a.depth ? 1.0 : 0.0) + (a.position ? 2.0 : 0.0));
     }
+    if (piloted) {
+      row.push_back(static_cast<double>(static_cast<std::uint32_t>(app->mode())));
+      row.push_back(app->state().armed ? 1.0 : 0.0);
+      for (const std::int16_t v : {held.x, held.y, held.z, held.r}) row.push_back(static_cast<double>(v));
+    }
     // Error statistics over the cycles the controller stepped (with [nav], the first cycles
     // wait for the estimate and the reference model has not started yet).
     if (rep.controlled) ++error_cycles;
@@ -552,7 +680,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
       // Controlled DOF: tracking error against the reference model. Uncontrolled DOF (its
       // reference model follows the measurement): excursion from the initial pose.
       const bool controlled = ((cs.dof_mask >> i) & 1U) != 0U;
-      const double e = plant.eta()(i) - (controlled ? ctrl.x_d()(i) : eta0(i));
+      const double e = plant.eta()(i) - (controlled ? rc.x_d()(i) : eta0(i));
       const auto ki = static_cast<std::size_t>(i);
       sum_e2[ki] += e * e;
       res.summary.max_error[ki] = std::max(res.summary.max_error[ki], std::fabs(e));
@@ -564,7 +692,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
       }
     }
     if (late && rep.controlled) ++late_cycles;
-    if (io.last_scale() < 1.0) {
+    if (ri.last_scale() < 1.0) {
       ++saturated;
       if (late) ++late_saturated;
     }
@@ -613,7 +741,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   }
   res.summary.completed = res.summary.failure.empty();
   res.summary.esc_failed = failed_mask;
-  for (int j = 0; j < Model::kParams; ++j) res.theta_final[static_cast<std::size_t>(j)] = ctrl.theta_hat()(j);
+  for (int j = 0; j < Model::kParams; ++j) res.theta_final[static_cast<std::size_t>(j)] = rc.theta_hat()(j);
   if (sensors) {
     res.depth_logged = spec.sensors.depth_enabled;
     res.dvl_logged = spec.sensors.dvl_enabled;

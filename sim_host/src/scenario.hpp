@@ -90,6 +90,30 @@
 // draws from [sensors] seed (its own stream). The current enters the plant through the relative velocity
 // (sim_host/plant/vehicle_plant.hpp); extra columns then: vc_n, vc_e [m/s] (the current, earth-fixed).
 //
+// Pilot flights: with [[pilot]] rows (sim_host/src/pilot_schedule.hpp, the table `rov_sim hil
+// --mavlink` sends as QGroundControl would) the vehicle is flown by rov_firmware's own application
+// (firmware/src/app.hpp, FirmwareApp) on the simulated sensor and thrusters: its supervisor, link
+// failsafes, button decoder, pilot modes (firmware/src/pilot_modes.hpp) and controller, configured
+// as rov_firmware with this file's vehicle and [controller], [firmware] rate_hz = 1 / dt_s and no
+// [pilot] table (the operator parameters' defaults: JS_GAIN_DEFAULT 0.5, PILOT_YAW_RATE 45 deg/s,
+// FS_PILOT_TIMEOUT 3 s, ...), as tests/hil runs it. What rov_sim hil does around the firmware is
+// modelled in the same process:
+//  - the command-socket operator arms at scenario time 0, after one disarmed cycle (the firmware
+//    has a sample when it is armed; in rov_sim hil it has run for [hil] arm_at_s by then), and
+//    sends each set-point's heading change as `heading DEG` ([hil] operator_mode is not modelled);
+//  - the pilot (PilotSchedule: the same rows, commands, HEARTBEAT at 1 Hz and MANUAL_CONTROL at
+//    25 Hz, tick k at scenario time k x 40 ms) is heard from before the arm (one HEARTBEAT and
+//    neutral sticks);
+//  - the link: no loss, no reordering; what is sent at time T reaches the application before the
+//    first 50 Hz cycle after T (strictly: rov_firmware reads its socket after each cycle, so a
+//    message waits for the next one), stamped with that cycle's time, and the latest sticks are
+//    held until the next MANUAL_CONTROL (as the firmware holds them). rov_firmware's extra wait
+//    of up to one period (a message that arrives while a cycle runs is read after it and used a
+//    cycle later) is not modelled.
+// [[setpoint]] rows then only give the operator's headings. Not with [sensors.esc] (the run fails).
+// Extra columns: mode (ArduSub number), armed (0/1), pilot_x, pilot_y, pilot_z, pilot_r (the
+// sticks the application holds, as sent).
+//
 // NAME_depth.csv, one row per pressure sample:
 //   t_s,t_avail_s,pressure_pa,depth_m,temperature_c,true_pressure_pa,true_depth_m
 // NAME_dvl.csv, one row per velocity report (valid or not):
@@ -108,6 +132,7 @@
 #include "environment.hpp"
 #include "firmware_config.hpp"
 #include "nav_sensor_models.hpp"
+#include "pilot_schedule.hpp"
 #include "rov/config/six_dof.hpp"
 #include "rov/config/vehicle.hpp"
 
@@ -158,6 +183,7 @@ struct ScenarioSpec {
   EscSimSpec esc;                      ///< [sensors.esc] and the esc_stuck [[fault]] rows
   bool nav_feedback = false;           ///< [nav] present: the controller flies on the estimate
   rov::fw::NavSettings nav;            ///< [nav]
+  hil::PilotSpec pilot;                ///< [[pilot]]: flown by the firmware's application (above)
 };
 
 /// Loads and validates a scenario (and the vehicle files it names). On failure: false and
@@ -192,6 +218,8 @@ struct ScenarioSummary {
   std::uint32_t esc_failed = 0;  ///< thrusters failed at the end (mask)
   double esc_max_healthy_score_s =
       0.0;  ///< largest follow score of a thruster not stuck [s] (trips at follow_window_s)
+  // [[pilot]]:
+  double pilot_disarm_s = -1.0;  ///< the first cycle the firmware's application was disarmed in [s]; -1 never
   // Over the whole run:
   std::array<double, 22> theta_min{};  ///< smallest theta^_j seen
   std::array<double, 22> theta_max{};  ///< largest theta^_j seen
