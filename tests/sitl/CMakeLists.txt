@@ -15,3 +15,9 @@ target_compile_definitions(test_scenarios PRIVATE ROV_SCENARIO_DIR="${PROJECT_SO
 add_test(NAME rov_sim_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign.sh $<TARGET_FILE:rov_sim> ${PROJECT_SOURCE_DIR}
                                        --with-plot)
 set_tests_properties(rov_sim_campaign PROPERTIES LABELS sitl TIMEOUT 300)
+
+# tests/hil/hil_pilot.toml's [[pilot]] rows flown by rov_firmware's application in `rov_sim
+# scenario` (what tests/hil/hil_pilot.py compares the HIL flight with).
+rov_add_gtest(test_pilot_scenario LABEL sitl SOURCES test_pilot_scenario.cpp LIBS rov_sim_lib)
+target_include_directories(test_pilot_scenario PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_pilot_scenario PRIVATE ROV_HIL_DIR="${PROJECT_SOURCE_DIR}/tests/hil")
