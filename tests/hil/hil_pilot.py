@@ -6,37 +6,58 @@ mode commands from the [[pilot]] rows of tests/hil/hil_pilot.toml).
   hil_pilot.py --rov-sim ROV_SIM --firmware ROV_FIRMWARE --scenario tests/hil/hil_pilot.toml
                --can-scenarios DIR --workdir DIR
 
-One flight (scenario time 0 = the simulator's command-socket arm), to keep the VM time small:
+One flight (scenario time 0 = the simulator's command-socket arm), to keep the VM time small. The
+reference is `rov_sim scenario` of the same file, run first: it flies the [[pilot]] rows through
+rov_firmware's own application (sim_host/src/scenario.hpp, "Pilot flights"; what the pure flight
+must show is tests/sitl/test_pilot_scenario.cpp).
   STABILIZE  yaw stick 0.8 from 1 to 5 s. The firmware turns its heading target at the commanded
              rate 0.8 x JS_GAIN_DEFAULT 0.5 x PILOT_YAW_RATE 45 deg/s = 18 deg/s, and the heading
-             follows that target through the controller's reference model (critically damped,
-             the scenario's yaw omega0 1 rad/s, zeta 1). `rov_sim scenario` cannot fly [[pilot]]
-             rows (it has no pilot modes), so the reference is the commanded rate x time: here
-             integrated from the MANUAL_CONTROLs the pilot actually sent, led by the model's
-             ramp lag 2 zeta/omega0 x rate while the stick is deflected (as the firmware does,
-             pilot_modes.hpp), filtered by that model. Checked: RMS(heading - model) <= 1.5 deg over 0-14.5 s (the HIL heading
-             tolerance of hil_vcan.py attitude); at the release the firmware puts the target
-             where the reference model comes to rest, psi_d + psi_d'/omega0, so the heading
-             turns on at most rate/omega0 (18 deg) + 3 deg after the release (ArduSub holds the heading where
-             the stick is released), settles on that target +-2 deg and is held within 1.5 deg
-             of it over 10-11 s. Printed: the yaw rate reached. Roll and pitch level: <= 1 deg while the sticks are neutral or yaw
-             only, <= 8 deg under forward stick (measured 5.6-5.7 deg: the MRAC's slow roll/pitch
-             reference). Forward stick 0.6 over 11-14.5 s: >= 0.3 m along the heading, heading
-             within 2 deg.
+             follows it through the controller's reference model (yaw omega0 1 rad/s, zeta 1).
+             Checked: RMS(HIL heading - scenario heading) <= 1.0 deg over 0-14.5 s. Why 1.0 deg
+             (hil_vcan.py attitude allows 1.5 for heading steps): the two flights differ in when the
+             sticks take effect. The scenario delivers each MANUAL_CONTROL to the next cycle, 20 ms
+             after the tick, ticks at multiples of 40 ms from the arm; in the HIL the ticks run from
+             the simulator's start, so their phase to the arm is anything in 0-40 ms, and the
+             firmware reads its socket only after each cycle, so a stick acts 20-40 ms after its
+             send. The HIL's stick onset and release so come 0-60 ms after the scenario's; the
+             scenario's own heading shifted by 60 ms differs from it by 0.62 deg RMS over 0-14.5 s
+             (20 ms: 0.21), which leaves 0.4 deg for the interfaces (the heading's 0.01 deg
+             resolution, the MRU sample's delay, the thrust the ESCs deliver: hil_vcan.py attitude
+             measures them well under that). Also: the heading at 0 before the
+             stick (< 1 deg); the pull's mean rate within 10 % of 18 deg/s; at the release the
+             firmware puts the target where the reference model comes to rest, so the heading turns
+             on at most rate/omega0 (18 deg) + 3 deg (ArduSub holds the heading where the stick is
+             released), settles within 1 deg of the scenario's settled heading and is held within
+             1.5 deg of it over 10-11 s. Roll and pitch level: <= 1 deg while the sticks are neutral
+             or yaw only, <= 8 deg under forward stick (measured 5.6-5.7 deg: the MRAC's slow
+             roll/pitch reference). Forward stick 0.6 over 11-14.5 s: >= 0.3 m along the heading,
+             heading within 2 deg.
   MANUAL     at 14.5 s (ACKed, HEARTBEAT custom_mode 19); forward stick 0.6 over 15.5-19.5 s:
              >= 0.3 m forward; no adaptation: the firmware's estimates (telemetry M66_hat,
              DL66_hat, WmB_hat) and the NAMED_VALUE_FLOAT values unchanged while in MANUAL.
   loss       no MANUAL_CONTROL from 19.5 s: the first all-zero RawCommand the ESC side receives
-             (the simulator's receive log, same clock as its send log) comes FS_PILOT_TIMEOUT 3 s
-             after the last MANUAL_CONTROL sent, within [3 s, 3 s + 2 x 20 ms + 100 ms VM margin],
-             thrust commanded until then, armed throughout before it (HEARTBEATs, no disarm
-             STATUSTEXT), a STATUSTEXT and a disarmed HEARTBEAT after.
+             comes FS_PILOT_TIMEOUT 3 s + one period after the last MANUAL_CONTROL, within
+             [3 s, 3 s + 20 ms + 30 ms]. Measured: from the pilot's send log (CLOCK_MONOTONIC just
+             before sendto) to the simulator's receive log of RawCommand (the same clock, on
+             arrival from vcan0). The firmware reads its UDP socket after each cycle and stamps what
+             it reads with that moment (firmware/src/main.cpp), then goes neutral and disarms in
+             the first cycle at least 3 s after that stamp: 3 s + at most one period (the decision
+             waits for a cycle). The 30 ms margin lies before and after the firmware's own part:
+             up to one period (20 ms) from the send to that read, since a datagram that arrives
+             while the loop waits for its next MRU sample is read after the next cycle; and 10 ms
+             for the emulator, from the cycle's MRU sample to the RawCommand's arrival at the
+             simulator (hil_latency's sample -> command p99 is 1.5 ms in TCG) and the MRU
+             sample's jitter over the 150 cycles. `rov_sim scenario`, which delivers each message
+             to the next cycle, gives 3.02 s (printed). Never before 3 s. Thrust commanded until
+             then, armed throughout before it (HEARTBEATs, no disarm STATUSTEXT), a STATUSTEXT and
+             a disarmed HEARTBEAT after.
 Exit 0 pass, 1 fail, 77 skip without vcan0.
 """
 import argparse
 import csv
 import math
 import os
+import subprocess
 import sys
 import tomllib
 
@@ -79,6 +100,19 @@ def slope(rows, key, t0, t1):
     return sum((p[0] - mt) * (p[1] - mv) for p in pts) / den if den > 0 else float("nan")
 
 
+def unwrap_heading(rows):
+    """rows[i]["hdg"]: the heading psi [rad] as a continuous angle [deg]."""
+    prev, off = None, 0.0
+    for r in rows:
+        p = math.degrees(r["psi"])
+        if prev is not None and p + off - prev > 180:
+            off -= 360
+        elif prev is not None and p + off - prev < -180:
+            off += 360
+        r["hdg"] = p + off
+        prev = r["hdg"]
+
+
 def telemetry(path):
     """The firmware's telemetry log by column name, t shifted to 0 at the first armed row."""
     rows = []
@@ -116,6 +150,10 @@ def main():
     for old in ("hil_pilot_pilot.csv", "hil_pilot_pilot_rx.csv"):
         if os.path.exists(os.path.join(out, old)):
             os.remove(os.path.join(out, old))
+    # The same file in pure simulation: the firmware's application flown by the [[pilot]] rows.
+    pure_dir = os.path.join(out, "pure")
+    subprocess.run([a.rov_sim, "scenario", a.scenario, "--out", pure_dir, "--no-plot"], check=True,
+                   stdout=subprocess.DEVNULL)
     run = hil_vcan.Run(a, out, operator=True, dump=False, sim_args=["--mavlink", f"127.0.0.1:{port}"],
                        fw_cfg=f'[mavlink]\nbind = "127.0.0.1"\nport = {port}\n')
     dur = run.duration()
@@ -134,20 +172,17 @@ def main():
     except OSError as e:
         check(False, f"the simulator's logs: {e}")
         return rovtest.finish()
+    try:
+        pure = hil_vcan.read_csv(os.path.join(pure_dir, name + ".csv"))
+    except OSError as e:
+        check(False, f"rov_sim scenario's log: {e}")
+        return rovtest.finish()
     tel = telemetry(os.path.join(out, "telemetry.csv"))
     for r in tx + rx:
         r["t"] = fnum(r["t"])
     deg = 180.0 / math.pi
-    # Unwrapped heading [deg].
-    prev, off = None, 0.0
-    for r in hil:
-        p = r["psi"] * deg
-        if prev is not None and p + off - prev > 180:
-            off -= 360
-        elif prev is not None and p + off - prev < -180:
-            off += 360
-        r["hdg"] = p + off
-        prev = r["hdg"]
+    unwrap_heading(hil)
+    unwrap_heading(pure)
 
     mc = [r for r in tx if r["msg"] == "MANUAL_CONTROL"]
     t_mc = [r["t"] for r in mc if not math.isnan(r["t"])]
@@ -166,53 +201,33 @@ def main():
     check(any(c == 176 and res == 0 and 14.4 <= t < 15.5 for t, c, res in acks), "DO_SET_MODE MANUAL at 14.5 s ACCEPTED")
     check(any(b == 19 and 15.5 <= t <= 19.5 and base & 128 for t, base, b in hbs), "HEARTBEAT armed in MANUAL (19)")
 
-    # STABILIZE: yaw. The model: the heading target integrates the commanded rate of the sticks sent,
-    # filtered by x'' = w^2 (target - x) - 2 zeta w x' (the controller's reference model for yaw).
+    # STABILIZE: yaw, against the scenario.
     with open(a.scenario, "rb") as f:
-        ctl = tomllib.load(f)["controller"]
-    w, zeta = ctl["omega0_rad_s"][5], ctl.get("zeta", [1.0] * 6)[5]
-    sent = [(r["t"], int(r["r"])) for r in mc if not math.isnan(r["t"])]
-    dt, x, v, tgt, j, rr, t, model = 0.001, 0.0, 0.0, 0.0, 0, 0, 0.0, []
-    while t < 14.6:
-        while j < len(sent) and sent[j][0] <= t:
-            if rr != 0 and sent[j][1] == 0:
-                # Stick released: the firmware puts the target where the reference model comes to
-                # rest without overshoot, psi_d + psi_d' / omega0 (pilot_modes.hpp).
-                tgt = x + v / w
-            rr = sent[j][1]
-            j += 1
-        rate_cmd = rr / 1000.0 * 0.5 * 45.0
-        tgt += rate_cmd * dt
-        # While the stick is deflected the firmware leads the integrated target by the reference
-        # model's ramp lag, 2 zeta / omega0 x rate (pilot_modes.hpp, "Rate sticks").
-        lead = 2.0 * zeta / w * rate_cmd if rr != 0 else 0.0
-        acc = w * w * (tgt + lead - x) - 2.0 * zeta * w * v
-        v += acc * dt
-        x += v * dt
-        t += dt
-        model.append(x)
-    target = tgt
-    err = [r["hdg"] - model[min(len(model) - 1, int(round(r["t"] / dt)))] for r in hil if 0.0 <= r["t"] <= 14.5]
-    rms = math.sqrt(sum(e * e for e in err) / len(err)) if err else float("inf")
+        w = tomllib.load(f)["controller"]["omega0_rad_s"][5]
+    rms, n_rms = hil_vcan.rms_diff(hil, pure, "hdg", 0.0, 14.5)
+    err = [r["hdg"] - at(pure, "hdg", r["t"]) for r in hil if 0.0 <= r["t"] <= 14.5]
+    mean_rate = (at(hil, "hdg", 5.0) - at(hil, "hdg", 1.0)) / 4.0
     rate = max(slope(hil, "hdg", t0, t0 + 0.5) for t0 in [1.0 + 0.25 * k for k in range(20)])
     h_rel, h_set = at(hil, "hdg", 5.0), at(hil, "hdg", 10.0)
-    print(f"MEASURED STABILIZE yaw: heading target {target:.2f} deg (commanded {RATE_DEG_S:.1f} deg/s x 4 s = "
-          f"{RATE_DEG_S * 4:.0f} deg); heading at the release {h_rel:.1f} deg, settled {h_set:.2f} deg (turned on "
-          f"{h_set - h_rel:.1f} deg after the release); peak yaw rate {rate:.2f} deg/s; RMS(heading - model "
-          f"omega0 {w} zeta {zeta}) {rms:.2f} deg, max {max(map(abs, err)) if err else float('nan'):.2f} deg",
-          flush=True)
+    target = at(pure, "hdg", 10.0)
+    print(f"MEASURED STABILIZE yaw: heading at the release {h_rel:.1f} deg (scenario {at(pure, 'hdg', 5.0):.1f}), "
+          f"settled {h_set:.2f} deg (scenario {target:.2f}; turned on {h_set - h_rel:.1f} deg after the release); "
+          f"mean rate over the pull {mean_rate:.2f} deg/s (commanded {RATE_DEG_S:.1f}), peak {rate:.2f} deg/s; "
+          f"RMS(HIL - scenario) {rms:.3f} deg over {n_rms} rows, max {max(map(abs, err)) if err else float('nan'):.2f} "
+          "deg", flush=True)
     check(all(abs(r["hdg"]) < 1.0 for r in hil if 0.3 <= r["t"] <= 1.0),
           "heading held at 0 before the yaw stick (|psi| < 1 deg over 0.3-1 s)")
-    check(rms <= 1.5, f"the heading follows the commanded rate through the reference model: RMS {rms:.2f} deg "
-          "<= 1.5 deg over 0-14.5 s")
-    check(abs(h_set - target) <= 2.0, f"settled heading {h_set:.2f} deg = the model's stop at the release "
-          f"{target:.2f} deg +-2 deg")
+    check(rms <= 1.0, f"the heading flies as `rov_sim scenario` of the same file: RMS difference {rms:.3f} deg "
+          "<= 1.0 deg over 0-14.5 s")
+    check(abs(mean_rate - RATE_DEG_S) <= 0.1 * RATE_DEG_S, f"...turning at the commanded rate: {mean_rate:.2f} deg/s "
+          f"over the 4 s pull, {RATE_DEG_S:.0f} deg/s +-10 %")
+    check(abs(h_set - target) <= 1.0, f"settled heading {h_set:.2f} deg = the scenario's {target:.2f} deg +-1 deg")
     check(h_set - h_rel <= RATE_DEG_S / w + 3.0, f"...the turn stops: {h_set - h_rel:.1f} deg after the release "
           f"<= rate / omega0 = {RATE_DEG_S / w:.0f} deg + 3 deg (the reference model's stopping distance from the "
           "commanded rate)")
     off = max((abs(r["hdg"] - target) for r in hil if 10.0 <= r["t"] <= 11.0), default=99)
-    check(off <= 1.5, f"released: the heading settled on the target and is held ({off:.2f} deg from it at most over "
-          "10-11 s, <= 1.5 deg)")
+    check(off <= 1.5, f"released: the heading settled on the scenario's and is held ({off:.2f} deg from it at most "
+          "over 10-11 s, <= 1.5 deg)")
     quiet = max((max(abs(r["phi"]), abs(r["theta"])) * deg for r in hil if 0.0 <= r["t"] <= 11.0), default=99)
     fwd_tilt = max((max(abs(r["phi"]), abs(r["theta"])) * deg for r in hil if 11.0 <= r["t"] <= 14.5), default=99)
     print(f"MEASURED STABILIZE roll/pitch: max {quiet:.2f} deg with neutral / yaw sticks, {fwd_tilt:.2f} deg under "
@@ -263,14 +278,20 @@ def main():
         t_last = int(last["mono_ns"])
         z = next((r for r in cmd if r["mono_ns"] > t_last and r["all_zero"] == 1), None)
         d = (z["mono_ns"] - t_last) * 1e-9 if z else float("inf")
-        print(f"MEASURED pilot-input loss: first all-zero RawCommand {d * 1000:.0f} ms after the last MANUAL_CONTROL "
-              f"(FS_PILOT_TIMEOUT {FS_PILOT_TIMEOUT * 1000:.0f} ms)", flush=True)
-        check(FS_PILOT_TIMEOUT <= d <= FS_PILOT_TIMEOUT + 0.040 + 0.100,
-              f"disarmed {d * 1000:.0f} ms after the last MANUAL_CONTROL, within [3000, 3000 + 2 x 20 + 100] ms")
+        t_s_last = fnum(last["t"])
+        pure_dis = next((r["t"] for r in pure if r["t"] > t_s_last and r["armed"] == 0), float("nan"))
+        # The scenario's last tick before the stop row (ticks every 40 ms from scenario time 0).
+        with open(a.scenario, "rb") as f:
+            t_stop = next(r["t_s"] for r in tomllib.load(f)["pilot"] if r.get("stop_sticks"))
+        pure_last = (math.ceil(t_stop / 0.04 - 1e-9) - 1) * 0.04
+        print(f"MEASURED pilot-input loss: first all-zero RawCommand {d * 1000:.1f} ms after the last MANUAL_CONTROL "
+              f"(FS_PILOT_TIMEOUT {FS_PILOT_TIMEOUT * 1000:.0f} ms; rov_sim scenario: disarmed "
+              f"{(pure_dis - pure_last) * 1000:.0f} ms after its last)", flush=True)
+        check(FS_PILOT_TIMEOUT <= d <= FS_PILOT_TIMEOUT + 0.020 + 0.030,
+              f"disarmed {d * 1000:.1f} ms after the last MANUAL_CONTROL, within [3000, 3000 + 20 + 30] ms")
         before = [r for r in cmd if t_last <= r["mono_ns"] <= t_last + (FS_PILOT_TIMEOUT - 0.1) * 1e9]
         check(len(before) > 100 and all(r["all_zero"] == 0 for r in before),
               f"...thrust commanded until then ({len(before)} RawCommands, none all zero)")
-        t_s_last = fnum(last["t"])
         hb_before = [base for t, base, _ in hbs if 1.0 <= t <= t_s_last + FS_PILOT_TIMEOUT - 0.1]
         dis_txt = [t for t in texts if "isarm" in t[1] and t[0] < t_s_last + FS_PILOT_TIMEOUT - 0.1]
         check(len(hb_before) >= 15 and all(b & 128 for b in hb_before) and not dis_txt,
