@@ -11,6 +11,7 @@ packages=(
   python3 python3-matplotlib                          # rov_sim plots
   clang clang-format                                  # fuzzing (libFuzzer), style check
   python3-venv python3-nmea2 python3-can              # independent protocol peers for tests
+  systemd passwd                                      # the systemd tier boots this systemd in a VM (useradd there)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -38,7 +39,6 @@ fi
 echo "test python: $venv/bin/python"
 
 # Real SocketCAN tests need vcan: where this kernel lacks it, they run in a small VM whose
-# kernel and initramfs tests/vcan/prepare_vm.sh fetches from Debian (once, cached).
-if ! [ -e /sys/class/net/vcan0 ] && ! grep -qw vcan /proc/modules 2>/dev/null; then
-  $SUDO "$(dirname "$0")/vcan/prepare_vm.sh"
-fi
+# kernel and initramfs tests/vcan/prepare_vm.sh fetches from Debian (once, cached). The
+# systemd tier (tests/systemd) always boots that VM, with systemd as its PID 1.
+$SUDO "$(dirname "$0")/vcan/prepare_vm.sh"

@@ -25,11 +25,11 @@ case "$mode" in
   "")
     cmake -S . -B build-test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROV_BUILD_BENCHMARKS=ON "${py_flag[@]}" "${dbg_flag[@]}"
     cmake --build build-test -j"$jobs"
-    # Host tiers in parallel; then the real-SocketCAN tiers (vcan, hil), one VM at a time and
+    # Host tiers in parallel; then the VM tiers (vcan, hil, systemd), one VM at a time and
     # nothing else running. The VM suites run under software emulation on a shared machine:
     # a timing miss there is retried once.
-    ctest --test-dir build-test --output-on-failure -j"$jobs" -LE '^(vcan|hil|hil_latency)$'
-    ctest --test-dir build-test --output-on-failure -L '^(vcan|hil)$' --repeat until-pass:2
+    ctest --test-dir build-test --output-on-failure -j"$jobs" -LE '^(vcan|hil|hil_latency|systemd)$'
+    ctest --test-dir build-test --output-on-failure -L '^(vcan|hil|systemd)$' --repeat until-pass:2
     ;;
   --sanitize)
     # -O1 (the level AddressSanitizer's documentation suggests): optimized enough that the

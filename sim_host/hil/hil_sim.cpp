@@ -352,9 +352,15 @@ int run_hil(const HilOptions& opt, const ScenarioSpec& spec, const HilSpec& hil,
     pilot_thread = std::thread([&pilot, &t0_ns, start] { pilot.run(start, t0_ns); });
   }
 
-  // Logs, preallocated.
+  // Logs, preallocated, for at most kMaxLoggedS of scenario time (a run without a scenario lasts
+  // 1e5 s: its full log would not fit in memory); past that the simulation goes on unlogged.
+  constexpr double kMaxLoggedS = 1800.0;
+  if (duration > kMaxLoggedS) {
+    std::printf("rov_sim hil: logs keep the first %.0f s of the run\n", kMaxLoggedS);
+    std::fflush(stdout);
+  }
   const std::size_t ncols = 1 + 6 + 6 + 6 + 6 + 6 + 2 * p + 22 + 6 + 1;
-  const auto max_rows = static_cast<std::size_t>(duration / 0.02) + 16;
+  const auto max_rows = static_cast<std::size_t>(std::min(duration, kMaxLoggedS) / 0.02) + 16;
   std::vector<double> rows;
   rows.reserve(ncols * max_rows);
   std::vector<MruRow> mru_log;

@@ -30,6 +30,7 @@ die() { printf 'prepare_vm: ERROR: %s\n' "$*" >&2; exit 1; }
 
 export DEBIAN_FRONTEND=noninteractive
 
+# overlay: the systemd boot (with_vcan.sh --systemd) runs on a tmpfs overlay over the host root.
 # Modules from /work/shared/vcan-vm.md, in load order. Their dependency closure is
 # recomputed from modules.dep, so a kernel that needs more (or fewer) still works.
 # i2c-dev + i2c-stub: an SMBus adapter with a register-file chip at the Bar30's address 0x76,
@@ -39,7 +40,8 @@ export DEBIAN_FRONTEND=noninteractive
 WANT_MODULES=(virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci
               9pnet 9pnet_virtio netfs fscache 9p
               can can-raw can-dev vcan
-              i2c-dev i2c-stub)
+              i2c-dev i2c-stub
+              overlay)
 # insmod parameters per module (normalised name: '-' -> '_'); /init reads "name param=value ..."
 # lines from /modules.list. Part of the initramfs stamp.
 declare -A MODULE_PARAMS=([i2c_stub]="chip_addr=0x76")
@@ -255,6 +257,36 @@ ip link set lo up || fail "lo up failed"
 for i in 0 1; do
   ip link add dev vcan$i type vcan && ip link set up vcan$i || fail "cannot create vcan$i"
 done
+if [ -f /ctl/systemd ]; then
+  # with_vcan.sh --systemd: systemd as PID 1 on a writable root, the read-only host root under
+  # a tmpfs overlay (what the command writes, e.g. a dpkg -i, stays in the VM's memory).
+  mkdir -p /ovl /newroot
+  mount -t tmpfs -o mode=755 tmpfs /ovl || fail "tmpfs for the overlay"
+  mkdir -p /ovl/upper /ovl/work
+  mount -t overlay -o lowerdir=/host,upperdir=/ovl/upper,workdir=/ovl/work overlay /newroot \
+    || fail "cannot mount the overlay root"
+  R=/newroot
+  if [ -f /ctl/mounts ]; then
+    while read -r tag dir; do
+      mkdir -p "$R$dir" 2>/dev/null
+      mount -t 9p -o "$O" "$tag" "$R$dir" || fail "cannot mount writable share $dir"
+    done < /ctl/mounts
+  fi
+  mkdir -p $R/vcan-ctl
+  mount -o bind /ctl $R/vcan-ctl || fail "bind control share"
+  # No file systems of the host's to wait for; no timers (apt, man-db, ...) competing for
+  # the emulated CPU; the boot's own units from the control share.
+  echo "# with_vcan.sh --systemd: the root is mounted by /init" > $R/etc/fstab
+  for t in $R/etc/systemd/system/timers.target.wants/*.timer; do
+    [ -e "$t" ] && ln -sf /dev/null "$R/etc/systemd/system/${t##*/}"
+  done
+  ln -sf /dev/null $R/etc/systemd/system/systemd-timesyncd.service
+  cp /ctl/units/* $R/etc/systemd/system/ || fail "no units in the control share"
+  for f in dev proc sys; do mount -o move /$f $R/$f || fail "move /$f"; done
+  echo "vcan-vm: ready, booting systemd"
+  exec switch_root $R /lib/systemd/systemd --unit=vcan-vm.target --show-status=0
+  fail "switch_root failed"
+fi
 mount -t tmpfs -o mode=1777 tmpfs /host/tmp || fail "tmpfs /tmp"
 mount -t tmpfs -o mode=755 tmpfs /host/run || fail "tmpfs /run"
 if [ -f /ctl/mounts ]; then

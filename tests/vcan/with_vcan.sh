@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # with_vcan.sh — run a command with real SocketCAN interfaces vcan0 and vcan1 up.
 #
-#   tests/vcan/with_vcan.sh [--auto|--direct|--vm] -- CMD ARGS...
+#   tests/vcan/with_vcan.sh [--auto|--direct|--vm|--systemd] -- CMD ARGS...
 #
 #   --auto   (default) --direct when this host's kernel has vcan (vcan0/vcan1 already up,
 #            or they can be created: modprobe vcan + ip link add ... type vcan),
@@ -11,6 +11,14 @@
 #   --vm     boot a qemu VM (TCG, no KVM) from the cache made by prepare_vm.sh, with the
 #            host root shared read-only (9p), vcan0/vcan1 created inside, and CMD run as
 #            `chroot /host`, in the same absolute working directory.
+#   --systemd the same VM, but booted with systemd (Debian's, from the host root) as PID 1 on
+#            a WRITABLE root: a tmpfs overlay over the read-only host root (writes stay in
+#            the VM's memory and are gone at power-off, so CMD may `dpkg -i`, create users,
+#            enable services). CMD runs as the root service vcan-run.service of the target
+#            vcan-vm.target (basic.target + that service: no getty, no timers, no fstab);
+#            the VM powers off when it ends. vcan0/vcan1 are up; the writable shares below
+#            are mounted over the overlay; /tmp is the overlay's. For tests of a packaged
+#            service under a real systemd (tests/systemd/).
 #
 # Exit status: CMD's own exit status; 125 = the harness could not start/finish (a one-
 # line "with_vcan: ..." reason is printed on stderr); 124 = the VM was killed after
@@ -66,18 +74,20 @@ die125() { printf '%s: %s\n' "$ME" "$*" >&2; exit 125; }
 vlog() { [[ ${VCAN_VERBOSE:-0} == 1 ]] && printf '%s: %s\n' "$ME" "$*" >&2; return 0; }
 
 MODE=auto
+SYSTEMD=0
 while (($#)); do
   case $1 in
     --auto) MODE=auto ;;
     --direct) MODE=direct ;;
     --vm) MODE=vm ;;
+    --systemd) MODE=vm; SYSTEMD=1 ;;
     --) shift; break ;;
     -h|--help) sed -n '2,/^set -uo/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    *) die125 "unknown option '$1' (usage: with_vcan.sh [--auto|--direct|--vm] -- CMD ARGS...)" ;;
+    *) die125 "unknown option '$1' (usage: with_vcan.sh [--auto|--direct|--vm|--systemd] -- CMD ARGS...)" ;;
   esac
   shift
 done
-(($#)) || die125 "no command given (usage: with_vcan.sh [--auto|--direct|--vm] -- CMD ARGS...)"
+(($#)) || die125 "no command given (usage: with_vcan.sh [--auto|--direct|--vm|--systemd] -- CMD ARGS...)"
 
 # ------------------------------------------------------------------------- host vcan
 iface_up() { [[ -r /sys/class/net/$1/flags ]] && (( $(cat "/sys/class/net/$1/flags") & 1 )); }
@@ -184,6 +194,44 @@ if ! cd -- "$VCAN_CWD"; then
 fi
 exec "${VCAN_CMD[@]}"
 EOF
+if ((SYSTEMD)); then
+  # /init (prepare_vm.sh) switches to the overlay root and execs systemd --unit=vcan-vm.target;
+  # the control share is at /vcan-ctl there.
+  : > "$CTL/systemd"
+  mkdir -p "$CTL/units"
+  cat > "$CTL/units/vcan-vm.target" <<'EOF'
+[Unit]
+Description=with_vcan.sh --systemd: one command, then power-off
+Requires=basic.target
+After=basic.target
+Wants=vcan-run.service
+AllowIsolate=yes
+EOF
+  cat > "$CTL/units/vcan-run.service" <<'EOF'
+[Unit]
+Description=with_vcan.sh --systemd: the command
+After=basic.target
+[Service]
+Type=exec
+ExecStart=/bin/bash /vcan-ctl/run-systemd.sh
+StandardInput=null
+StandardOutput=append:/vcan-ctl/stdout
+StandardError=append:/vcan-ctl/stderr
+TimeoutStartSec=infinity
+EOF
+  cat > "$CTL/run-systemd.sh" <<'EOF'
+. /vcan-ctl/env.sh
+if cd -- "$VCAN_CWD"; then
+  "${VCAN_CMD[@]}"
+  rc=$?
+  echo "$rc" > /vcan-ctl/rc.tmp && mv /vcan-ctl/rc.tmp /vcan-ctl/rc
+else
+  echo "cannot cd to $VCAN_CWD inside the VM" > /vcan-ctl/harness_error
+fi
+sync
+systemctl --force --force poweroff >/dev/null 2>&1
+EOF
+fi
 : > "$CTL/mounts"
 VIRTFS=(-virtfs "local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap"
         -virtfs "local,path=$CTL,mount_tag=vcanctl,security_model=none")
