@@ -31,13 +31,16 @@ Tests (exit 0 pass, 1 fail, 77 skip without vcan0; PASS/FAIL and MEASURED lines)
               allows, counted in `status` (link_dropped, link_crc_err) and never commanded (the
               RawCommands on vcan0 stay as they were); a MAVLink 2 payload trimmed of trailing
               zeros (MANUAL_CONTROL, 11 of 30 bytes) with forward stick IS commanded. Then a
-              UDP flood (10 500 datagrams/s offered from one socket for 5 s, wrong-sysid forward
-              sticks) while the real GCS flies: the loop's wake-up latency p99 over the flood
-              (telemetry log) <= 20 ms (one period) and overruns + missed periods <= 5 % of the
-              cycles (the emulated VM alone misses 1-2 %), no flood frame commanded, and a stick change of the real GCS changes the
-              RawCommands (forward stick from 2 s into the flood to its end, within 1 s). This run
-              sets fs_gcs = "warn": the flood takes most of the kernel queue, so the GCS's
-              heartbeats are mostly lost (measured and printed).
+              UDP flood from one socket (udp_flood: 11 000 datagrams/s offered for 5 s with
+              sendmmsg, pymavlink-made wrong-sysid forward-stick frames; >= 10 000/s achieved by
+              the sender's own count and clock, cross-checked against the firmware's udp_rx +
+              udp_rx_kernel_dropped) while the real GCS flies: the loop's latency p99 over the
+              flood (telemetry log) <= 20 ms (one period) and overruns + missed periods <= 5 % of
+              the cycles (the emulated VM alone misses 1-2 %), no flood frame commanded, and a
+              stick change of the real GCS changes the RawCommands (forward stick from 2 s into
+              the flood to its end, within 1 s). This run keeps the shipped failsafes (disarm
+              after 3 s without sticks, 5 s without a GCS heartbeat): the vehicle must stay armed
+              through the flood, i.e. the GCS's packets get through it.
 """
 import argparse
 import os
@@ -592,6 +595,27 @@ def test_mavproxy(a):
 
 
 # ----------------------------------------------------------------------------- test: robustness
+# Offered by udp_flood; the issue asks >= FLOOD_MIN from one sender, asserted on what it achieved.
+FLOOD_RATE = 11000
+FLOOD_MIN = 10000
+
+
+def fwd_frame(m, target=1):
+    """A MANUAL_CONTROL with full forward stick from encoder m (its sequence advanced)."""
+    raw = m.manual_control_encode(target, 1000, 0, 500, 0, 0).pack(m)
+    m.seq = (m.seq + 1) % 256
+    return raw
+
+
+def softnet_dropped():
+    """Packets the kernel's per-CPU input backlogs dropped (/proc/net/softnet_stat, 2nd column): a
+    loopback datagram lost there never reaches the socket's own drop count (SO_RXQ_OVFL)."""
+    try:
+        return sum(int(line.split()[1], 16) for line in open("/proc/net/softnet_stat"))
+    except (OSError, IndexError, ValueError):
+        return None
+
+
 def bad_inputs():
     """(name, [datagrams], expected count in link_dropped, crc errors, carries forward stick)"""
     from pymavlink.dialects.v10 import ardupilotmega as mav1
@@ -601,10 +625,7 @@ def bad_inputs():
     def enc(sysid=255):
         return mav2.MAVLink(None, srcSystem=sysid, srcComponent=190)
 
-    def fwd(m, target=1):
-        raw = m.manual_control_encode(target, 1000, 0, 500, 0, 0).pack(m)
-        m.seq = (m.seq + 1) % 256
-        return raw
+    fwd = fwd_frame
 
     def frame(msgid, payload, crc_extra, sysid=255, seq=0):
         hdr = bytes([0xFD, len(payload), 0, 0, seq, sysid, 190, msgid & 0xFF, (msgid >> 8) & 0xFF, msgid >> 16])
@@ -722,14 +743,20 @@ def test_robustness(a):
         check(c1.get("state") == "armed" and c1.get("mode") == "STABILIZE",
               f"still armed in STABILIZE ({c1.get('state')}, {c1.get('mode')})")
 
-        # Flood: >= 10 000 datagrams/s from one socket for 5 s, wrong-sysid forward sticks; the real GCS
-        # (another socket) keeps flying; from 2.0 s into the flood to its end its sticks are full forward.
+        # Flood: FLOOD_RATE datagrams/s offered from one socket for 5 s, wrong-sysid forward sticks (256
+        # valid MAVLink 2 frames, sequence 0..255, made here by pymavlink); the real GCS (another socket)
+        # keeps flying; from 2.0 s into the flood to its end its sticks are full forward.
         from pymavlink.dialects.v20 import ardupilotmega as mav2
         m254 = mav2.MAVLink(None, srcSystem=254, srcComponent=190)
-        payload = m254.manual_control_encode(1, 1000, 0, 500, 0, 0).pack(m254).hex()
+        frames_path = os.path.join(a.workdir, "flood_frames.bin")
+        with open(frames_path, "wb") as f:
+            for _ in range(256):
+                f.write(fwd_frame(m254))
+        t_s0 = time.time()
         s0 = kv(rig.status())
-        fl = subprocess.Popen([a.flood, "127.0.0.1", str(PORT), "10500", "5", payload], stdout=subprocess.PIPE,
-                              text=True, preexec_fn=rovtest.high_priority_preexec)
+        sn0 = softnet_dropped()
+        fl = subprocess.Popen([a.flood, "127.0.0.1", str(PORT), str(FLOOD_RATE), "5", frames_path],
+                              stdout=subprocess.PIPE, text=True, preexec_fn=rovtest.high_priority_preexec)
         t_f0 = time.time()
         polls = []
         t_fwd = t_neutral = None
@@ -744,11 +771,20 @@ def test_robustness(a):
         t_f1 = t_neutral = time.time()
         gcs.sticks = {}
         print("flood: " + out.strip(), flush=True)
-        m = re.search(r"sent=(\d+) refused=(\d+) seconds=([0-9.]+) rate=(\d+)", out)
-        flood = {"sent": int(m.group(1)), "rate": int(m.group(4)), "seconds": float(m.group(3))} if m else {}
+        m = re.search(r"sent=(\d+) refused=(\d+) seconds=([0-9.]+) rate=(\d+) calls=(\d+)", out)
+        flood = {"sent": int(m.group(1)), "refused": int(m.group(2)), "rate": int(m.group(4)),
+                 "seconds": float(m.group(3)), "calls": int(m.group(5))} if m else {}
+        # The status line is refreshed once a second: 1.2 s after the flood it has counted all of it
+        # (the queue it left drains in a few cycles; a kernel drop is counted at the next datagram
+        # taken, the GCS's sticks come every 40 ms).
         time.sleep(1.2)
         s1 = kv(rig.status())
-        flood.update(t0=t_f0, t1=t_f1, fwd=t_fwd, neutral=t_neutral, s0=s0, s1=s1, polls=polls)
+        t_s1 = time.time()
+        sn1 = softnet_dropped()
+        # What the real GCS sent over the counters' span (s0's line may be up to 1 s old).
+        n_gcs = sum(1 for k in ("pilot", "gcs") for t in gcs.sent_wall[k] if t_s0 - 1.05 <= t <= t_s1)
+        flood.update(t0=t_f0, t1=t_f1, fwd=t_fwd, neutral=t_neutral, s0=s0, s1=s1, polls=polls, n_gcs=n_gcs,
+                     softnet=None if sn0 is None or sn1 is None else sn1 - sn0)
         print("after the flood: " + " ".join(f"{k}={s1.get(k)}" for k in sorted(s1)
                                                if k.startswith(("link", "udp", "wake", "overruns", "missed",
                                                                 "cycles", "state", "mode"))), flush=True)
@@ -781,15 +817,31 @@ def test_robustness(a):
     if not flood or "sent" not in flood:
         check(False, "the flood ran")
         return
-    # A flood is load beyond what the loop takes in a cycle: the generator offers 10 500/s (it reaches
-    # 7 800-10 500 in the emulated VM, depending on what the firmware's cycles leave it) and every
-    # cycle of the flood must have found at least one full receive batch waiting.
+    # The rate the sender achieved, by its own count (datagrams sendmmsg() took) and clock, then the
+    # same datagrams counted by the firmware's socket: taken (udp_rx) or dropped by the kernel with
+    # the queue full (udp_rx_kernel_dropped), together with what the real GCS sent over the counters'
+    # span; a datagram the kernel's input backlog dropped (softnet) reaches neither.
     s0, s1 = flood["s0"], flood["s1"]
+    rx, kdrop = delta(s0, s1, "udp_rx"), delta(s0, s1, "udp_rx_kernel_dropped")
+    seen = (rx or 0) + (kdrop or 0)
+    sent, secs, sn = flood["sent"], flood["seconds"], flood["softnet"] or 0
+    print(f"MEASURED flood sender: {sent} datagrams in {secs:.3f} s = {flood['rate']} /s from one socket "
+          f"({flood['calls']} sendmmsg calls, {flood['refused']} refused; {FLOOD_RATE} /s offered)", flush=True)
+    print(f"MEASURED flood at the firmware's socket: udp_rx +{rx}, udp_rx_kernel_dropped +{kdrop}: {seen} datagrams "
+          f"= the flood's {sent} + {seen - sent} (the real GCS sent {flood['n_gcs']} over the counters' span); "
+          f"softnet backlog drops +{flood['softnet']}; {(seen - flood['n_gcs']) / secs:.0f} /s of flood seen",
+          flush=True)
+    check(flood["rate"] >= FLOOD_MIN and flood["refused"] == 0,
+          f"flood: {flood['rate']} datagrams/s achieved from one socket (>= {FLOOD_MIN}), none refused")
+    check(sent - sn <= seen <= sent + flood["n_gcs"],
+          f"flood: the firmware's socket counted {seen} datagrams, the flood's {sent} (less {sn} backlog drops) "
+          f"plus at most the GCS's {flood['n_gcs']}")
+    # A flood is load beyond what the loop takes in a cycle: every cycle of the flood must have found at
+    # least one full receive batch waiting.
     full = delta(s0, s1, "udp_rx_budget_full")
-    n_cyc = int(flood["seconds"] * 50)
-    check(flood["rate"] >= 5000 and full is not None and full >= n_cyc,
-          f"flood: {flood['sent']} datagrams in {flood['seconds']:.2f} s = {flood['rate']} /s from one socket "
-          f"(>= 5 000), {full} full receive batches over its ~{n_cyc} cycles (>= one per cycle)")
+    n_cyc = int(secs * 50)
+    check(full is not None and full >= n_cyc,
+          f"flood: {full} full receive batches over its ~{n_cyc} cycles (>= one per cycle)")
     print(f"MEASURED flood: kernel queue drops +{delta(s0, s1, 'udp_rx_kernel_dropped')}, datagrams taken "
           f"+{delta(s0, s1, 'udp_rx')}, budget-full cycles +{delta(s0, s1, 'udp_rx_budget_full')}, link_dropped "
           f"+{delta(s0, s1, 'link_dropped')}, GCS packets lost (sequence gaps) +{delta(s0, s1, 'link_lost')}; "
