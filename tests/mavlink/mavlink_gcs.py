@@ -9,16 +9,23 @@ loopback, with the thrusters seen on vcan0 (a dronecan ESC node, candump) and an
 Tests (exit 0 pass, 1 fail, 77 skip without vcan0; PASS/FAIL and MEASURED lines):
   gcs         pymavlink 2.4.49 as the ground station (system 255, component 190; heartbeats
               1 Hz, MANUAL_CONTROL 25 Hz from a thread): the vehicle's HEARTBEAT (type 12,
-              autopilot 3, MANUAL 19, CUSTOM_MODE_ENABLED, armed bit), stream rates over 5 s
-              within 20 % (ATTITUDE 10, VFR_HUD 10, SYS_STATUS 2, HEARTBEAT 1; the others
-              printed), SET_MESSAGE_INTERVAL ATTITUDE -> 5 Hz measured, the parameter list
-              complete and consistent, PARAM_SET round trip and a refused one, a refused arm
-              explained (MRU silent: ACK not accepted + STATUSTEXT), arm / STABILIZE / ALT_HOLD
-              denied with a STATUSTEXT / SET_MODE MANUAL / disarm, then both failsafes with the
-              test configuration's short timeouts ([pilot] fs_pilot_timeout_s = 1.0,
-              fs_gcs_timeout_s = 2.0, to save VM time; defaults 3 and 5 s), timed on vcan0:
-              sticks stop -> all-zero RawCommands (disarmed) + STATUSTEXT; heartbeats stop (sticks
-              go on, decoy heartbeats from system 254 and of a non-GCS type from 255) -> disarm.
+              autopilot 3, MANUAL 19, CUSTOM_MODE_ENABLED, armed bit); every configured stream's
+              rate over 5 s within 20 %, disarmed and armed (HEARTBEAT 1, ATTITUDE 10, VFR_HUD 10,
+              SYS_STATUS 2, SERVO_OUTPUT_RAW 2, ESC_TELEMETRY_1_TO_4 and _5_TO_8 10,
+              NAMED_VALUE_FLOAT 2 per name, the names those of the controlled DOFs),
+              SET_MESSAGE_INTERVAL ATTITUDE -> 5 Hz measured, the parameter list complete and
+              consistent, PARAM_SET round trip and a refused one, a refused arm explained (MRU
+              silent: ACK not accepted + STATUSTEXT); the motor test (disarmed), timed on vcan0:
+              MAV_CMD_DO_MOTOR_TEST and the command socket's `motor-test N THROTTLE SECONDS` each
+              spin one thruster (only its RawCommand entry non-zero, the commanded value, for the
+              requested time), refused above MOT_TEST_MAX_PCT (nothing spins) and while armed;
+              arm / STABILIZE / ALT_HOLD denied with a STATUSTEXT / SET_MODE MANUAL / disarm;
+              then both failsafes: sticks stop -> all-zero RawCommands (disarmed) + STATUSTEXT
+              after [pilot] fs_pilot_timeout_s = 1.0 (shortened to save VM time; the default 3 s
+              is flown in tests/hil/hil_pilot.py); heartbeats stop (sticks go on, decoy heartbeats
+              from system 254 and of a non-GCS type from 255) -> disarm after the shipped
+              default fs_gcs_timeout_s = 5.0 (fs_gcs = "disarm"), timed on vcan0 (RawCommands),
+              by the STATUSTEXT and by the HEARTBEAT's armed bit.
   mavproxy    MAVProxy 1.8.75, unmodified (modules log, param, arm, mode), as a second ground
               station: connects, downloads the parameters, announces our mode (the one `status`
               reports), `arm throttle` arms, `mode STABILIZE` (or MANUAL if already in
@@ -178,8 +185,9 @@ class Gcs:
         self.send(self.mav.command_long_send, 1, 1, command, 0, *p)
         return self.wait(lambda m: m.get_type() == "COMMAND_ACK" and m.command == command, timeout, t)
 
-    def statustext(self, since, timeout=1.5):
-        return self.wait(lambda m: m.get_type() == "STATUSTEXT", timeout, since)
+    def statustext(self, since, timeout=1.5, having=""):
+        """The first STATUSTEXT after `since` (with `having` in its text)."""
+        return self.wait(lambda m: m.get_type() == "STATUSTEXT" and having in m.text, timeout, since)
 
     def close(self):
         self.running = False
@@ -250,6 +258,198 @@ def timeline(raw, t0, t1):
     return f"{len(w)} transfers {marks}"
 
 
+# ----------------------------------------------------------------------------- stream rates
+# The firmware's default rate of each stream [Hz] (hal/mavlink/src/streams.cpp; README "What the
+# vehicle says"), NAMED_VALUE_FLOAT per name.
+STREAMS = (("HEARTBEAT", 1), ("ATTITUDE", 10), ("VFR_HUD", 10), ("SYS_STATUS", 2), ("SERVO_OUTPUT_RAW", 2),
+           ("ESC_TELEMETRY_1_TO_4", 10), ("ESC_TELEMETRY_5_TO_8", 10))
+NVF_HZ = 2
+
+
+def nvf_names():
+    """NAMED_VALUE_FLOAT names of the DOFs rovtest.CONTROLLER controls: M_<dof> and D_<dof>, and W_B
+    when z is controlled (operator_link.cpp named_values())."""
+    dofs = re.findall(r'"([a-z]+)"', re.search(r"dofs = \[([^]]*)\]", rovtest.CONTROLLER).group(1))
+    short = {"surge": "x", "sway": "y", "heave": "z"}
+    names = [f"{k}_{short.get(d, d)}" for d in dofs for k in ("M", "D")]
+    return sorted(names + (["W_B"] if any(short.get(d, d) == "z" for d in dofs) else []))
+
+
+def rate_of(stamps):
+    return (len(stamps) - 1) / (stamps[-1] - stamps[0]) if len(stamps) >= 2 and stamps[-1] > stamps[0] else 0.0
+
+
+def check_stream_rates(gcs, t0, t1, what):
+    """Every configured stream's rate over [t0, t1] (receive times of the vehicle's messages) within
+    20 % of its configured rate; NAMED_VALUE_FLOAT per name, the names those of the controlled DOFs."""
+    rates = {}
+    for name, _ in STREAMS:
+        rates[name] = rate_of([t for t, m in gcs.between(t0, t1, name) if m.get_srcSystem() == 1])
+    nvf = [(t, m) for t, m in gcs.between(t0, t1, "NAMED_VALUE_FLOAT") if m.get_srcSystem() == 1]
+    names = sorted({m.name for _, m in nvf})
+    nvf_rates = {n: rate_of([t for t, m in nvf if m.name == n]) for n in names}
+    print(f"MEASURED stream rates {what} over {t1 - t0:.1f} s [Hz]: " +
+          ", ".join(f"{k} {v:.2f}" for k, v in rates.items()) + "; NAMED_VALUE_FLOAT " +
+          ", ".join(f"{k} {v:.2f}" for k, v in nvf_rates.items()), flush=True)
+    for name, want in STREAMS:
+        check(abs(rates[name] - want) <= 0.2 * want, f"{what}: {name} at {rates[name]:.2f} Hz, {want} Hz +-20 %")
+    want_names = nvf_names()
+    check(names == want_names, f"{what}: NAMED_VALUE_FLOAT names {names} == {want_names}")
+    for n in want_names:
+        r = nvf_rates.get(n, 0.0)
+        check(abs(r - NVF_HZ) <= 0.2 * NVF_HZ, f"{what}: NAMED_VALUE_FLOAT {n} at {r:.2f} Hz, {NVF_HZ} Hz +-20 %")
+
+
+# ----------------------------------------------------------------------------- motor test on vcan0
+PERIOD = 0.02  # the firmware's loop period (rate_hz = 50 in rovtest.FirmwareRig)
+# A motor test starts in the cycle that takes the request and ends at the first cycle whose sample
+# time is at or past start + seconds; each edge is seen on the bus at a cycle's RawCommand. So the
+# requested time lies between the bus's inner span (first to last non-zero RawCommand) and its outer
+# span (last zero before to first zero after), each widened by MT_SAMPLE_LAG: a cycle's sample time
+# precedes its RawCommand by the sample -> command latency (p99 a few ms in the VM, max ~10 ms).
+# With the loop on time the two spans are the requested time -+ one period; the emulated VM (TCG)
+# misses periods now and then (up to ~0.1 s seen, at a command-socket request), which widens them:
+# the gaps are printed.
+MT_SAMPLE_LAG = 0.015
+
+
+def vehicle_thrusters(path):
+    """[(esc_index, reversed)] of the vehicle file's [[thruster]] tables, motor N = entry N - 1."""
+    import tomllib
+    with open(path, "rb") as f:
+        return [(int(t["esc_index"]), bool(t.get("reversed", False))) for t in tomllib.load(f)["thruster"]]
+
+
+def check_motor_test(raw, rec, thrusters, max_pct):
+    """One motor test's RawCommands: all zero before; then only the tested thruster's entry non-zero,
+    at round(throttle / 100 x 8191) (negated for a reversed thruster, the ESC's command), for the
+    requested time +- one period + MT_VM_MARGIN; zero again after. A refused one: all zero."""
+    what, t, secs, until = rec["what"], rec["t"], rec["seconds"], rec["until"]
+    w = raw.window(t - 0.4, until)
+    dec = [(ts, c) for ts, c in w if c is not None]
+    if not check(len(w) >= 40 and len(dec) >= 0.9 * len(w), f"{what}: {len(dec)} of {len(w)} RawCommands decoded"):
+        return
+    if not rec["accepted"]:
+        nz = [c for _, c in dec if any(c)]
+        check(not nz, f"{what}: nothing spins (RawCommands all zero over the 1 s after the request; "
+              f"first non-zero: {nz[0] if nz else None})")
+        return
+    esc, rev = thrusters[rec["motor"] - 1]
+    want = round(rec["pct"] / 100.0 * 8191) * (-1 if rev else 1)
+    bound = round(max_pct / 100.0 * 8191)
+    before = [c for ts, c in dec if ts < t]
+    check(before and not any(any(c) for c in before),
+          f"{what}: all zero before the request ({len(before)} RawCommands)")
+    on = [(ts, c) for ts, c in dec if ts >= t and any(c)]
+    if not check(bool(on), f"{what}: the thruster was commanded"):
+        print(f"  RawCommands: {timeline(raw, t - 0.4, until)}", flush=True)
+        return
+    t_on = on[0][0]
+    t_z = max(ts for ts, c in dec if ts < t_on)  # the last zero before (`before` is all zero)
+    t_off = next((ts for ts, c in dec if ts > t_on and not any(c)), None)
+    if not check(t_off is not None, f"{what}: zero again by {until - t:.2f} s after the request"):
+        print(f"  RawCommands: {timeline(raw, t - 0.4, until)}", flush=True)
+        return
+    t_n = max(ts for ts, c in dec if ts < t_off)  # the last non-zero
+    vals = sorted({c[esc] for _, c in on})
+    others = sorted({x for _, c in on for i, x in enumerate(c) if i != esc})
+    gaps = [c for ts, c in dec if t_on <= ts < t_off and not any(c)]
+    late = [c for ts, c in dec if ts >= t_off and any(c)]
+    inner, outer = t_n - t_on, t_off - t_z
+    print(f"MEASURED {what}: ESC index {esc} at {vals} (want {want}; bound +-{bound} = MOT_TEST_MAX_PCT "
+          f"{max_pct:g} %), other entries {others}, first non-zero {1000 * (t_on - t):.0f} ms after the request, "
+          f"on for {1000 * (t_off - t_on):.0f} ms (first non-zero to first zero; asked {1000 * secs:.0f} ms; inner "
+          f"span {1000 * inner:.0f}, outer {1000 * outer:.0f} ms; bus gaps at the edges {1000 * (t_on - t_z):.0f} / "
+          f"{1000 * (t_off - t_n):.0f} ms), {len(on)} RawCommands", flush=True)
+    check(others == [0], f"{what}: only ESC index {esc} non-zero (the others {others})")
+    check(all(abs(v - want) <= 1 for v in vals) and all(abs(v) <= bound for v in vals),
+          f"{what}: ESC index {esc} at {vals}, {want} +-1 and within +-{bound}")
+    check(t_on - t <= 0.5, f"{what}: started {1000 * (t_on - t):.0f} ms after the request (<= 500 ms, the request's "
+          "own way through the VM included)")
+    check(inner - MT_SAMPLE_LAG <= secs <= outer + MT_SAMPLE_LAG,
+          f"{what}: on for the requested {1000 * secs:.0f} ms: within [inner span - {1000 * MT_SAMPLE_LAG:.0f}, outer "
+          f"span + {1000 * MT_SAMPLE_LAG:.0f}] = [{1000 * (inner - MT_SAMPLE_LAG):.0f}, "
+          f"{1000 * (outer + MT_SAMPLE_LAG):.0f}] ms")
+    check(t_off - t >= secs, f"{what}: not ended before the requested time after the request "
+          f"({1000 * (t_off - t):.0f} >= {1000 * secs:.0f} ms)")
+    check(not gaps and not late, f"{what}: on without a break ({len(gaps)} zero RawCommands), all zero after it "
+          f"({len(late)} non-zero)")
+
+
+def motor_test_drill(gcs, rig, max_pct):
+    """The disarmed motor tests (DO_MOTOR_TEST and the command socket), each accepted or refused as
+    it must be; returns the records check_motor_test() checks on the bus afterwards."""
+    recs = []
+
+    def over_link(motor, pct, secs, want_ok):
+        what = f"DO_MOTOR_TEST motor {motor} {pct:+g} % {secs:g} s"
+        t, tm = time.time(), time.monotonic()
+        ack = gcs.command(209, float(motor), 0.0, float(pct), float(secs), 0.0, 0.0)  # MOTOR_TEST_THROTTLE_PERCENT
+        res = None if ack is None else MAV_RESULT.get(ack.result, ack.result)
+        if want_ok:
+            txt = gcs.statustext(tm, having=f"Motor test: motor {motor} ")
+            check(ack is not None and ack.result == 0, f"{what}: ACK {res} (ACCEPTED)")
+            check(txt is not None, f"{what}: STATUSTEXT {None if txt is None else txt.text!r}")
+        else:
+            # "Motor test refused: throttle above MOT_TEST_MAX_PCT" is 51 characters: the text cut at 50
+            txt = gcs.statustext(tm, having="Motor test refused: throttle above MOT_TEST_MAX_PC")
+            check(ack is not None and ack.result in (1, 2, 4), f"{what}: refused, ACK {res}")
+            check(txt is not None, f"{what}: STATUSTEXT says why {None if txt is None else txt.text!r}")
+        recs.append({"what": what, "t": t, "motor": motor, "pct": pct, "seconds": secs, "accepted": want_ok})
+        return t
+
+    def over_socket(motor, pct, secs, want_ok):
+        what = f"socket motor-test {motor} {pct:g} {secs:g}"
+        t, tm = time.time(), time.monotonic()
+        rep = rig.cmd(f"motor-test {motor} {pct:g} {secs:g}")
+        txt = gcs.statustext(tm, having=f"Motor test: motor {motor} " if want_ok else "Motor test refused: throttle")
+        if want_ok:
+            check(rep == f"ok motor-test {motor} {pct:.1f} {secs:.1f}", f"{what}: reply {rep!r}")
+        else:
+            check(rep.startswith("error") and "MOT_TEST_MAX_PCT" in rep, f"{what}: refused, reply {rep!r}")
+        check(txt is not None, f"{what}: STATUSTEXT to the GCS {None if txt is None else txt.text!r}")
+        recs.append({"what": what, "t": t, "motor": motor, "pct": pct, "seconds": secs, "accepted": want_ok})
+        return t
+
+    def ride_out(t, secs, running):
+        time.sleep(max(0.0, t + secs / 2 - time.time()))
+        if running:
+            st = kv(rig.status())
+            check(st.get("motor_test") == "on", f"`status` motor_test={st.get('motor_test')} halfway through")
+        time.sleep(max(0.0, t + secs + 0.6 - time.time()))
+        st = kv(rig.status())
+        check(st.get("motor_test") == "off" and st.get("state") == "disarmed",
+              f"`status` motor_test={st.get('motor_test')} state={st.get('state')} after it")
+
+    ride_out(over_link(3, 20, 1.0, True), 1.0, True)
+    ride_out(over_socket(6, -15, 1.5, True), 1.5, True)
+    ride_out(over_link(2, max_pct + 10, 1.0, False), 0.4, False)
+    ride_out(over_socket(2, -(max_pct + 10), 1.0, False), 0.4, False)
+    # Each record's bus window ends before the next request (a refused one 1 s after its own).
+    for i, r in enumerate(recs):
+        nxt = recs[i + 1]["t"] - 0.05 if i + 1 < len(recs) else float("inf")
+        r["until"] = min(r["t"] + (r["seconds"] + 1.0 if r["accepted"] else 1.0), nxt)
+    return recs
+
+
+def motor_test_armed(gcs, rig):
+    """Refused while armed, over the link and the socket; nothing runs."""
+    tm = time.monotonic()
+    ack = gcs.command(209, 1.0, 0.0, 20.0, 1.0, 0.0, 0.0)
+    txt = gcs.statustext(tm, having="Motor test refused: vehicle is armed")
+    check(ack is not None and ack.result in (1, 2), f"armed: DO_MOTOR_TEST motor 1 +20 % refused, ACK "
+          f"{None if ack is None else MAV_RESULT.get(ack.result, ack.result)} (DENIED / TEMPORARILY_REJECTED)")
+    check(txt is not None, f"...STATUSTEXT {None if txt is None else txt.text!r}")
+    tm = time.monotonic()
+    rep = rig.cmd("motor-test 1 20 1")
+    txt = gcs.statustext(tm, having="Motor test refused: vehicle is armed")
+    check(rep.startswith("error") and "armed" in rep, f"armed: socket motor-test 1 20 1 refused: {rep!r}")
+    check(txt is not None, f"...STATUSTEXT {None if txt is None else txt.text!r}")
+    st = kv(rig.status())
+    check(st.get("motor_test") == "off" and st.get("state") == "armed",
+          f"armed: `status` motor_test={st.get('motor_test')} state={st.get('state')}")
+
+
 def start_rig(a, extra):
     sys.path.insert(0, a.can_scenarios)
     import can_scenarios as cs
@@ -293,14 +493,58 @@ def arm_over_link(gcs, rig, what):
     return ok and check(hb is not None, f"{what}: HEARTBEAT shows SAFETY_ARMED")
 
 
+GCS_TIMEOUT = 5.0  # the shipped fs_gcs_timeout_s (fs_gcs = "disarm"): README "Failsafes"
+FS_EARLY = 0.005  # see the failsafe bounds in test_gcs
+# A cycle of the emulated VM (TCG) can start tens of ms late (1-2 % of the periods are missed, a
+# few by more than one period): 100 ms on the bus (candump's kernel stamps).
+FS_VM_MARGIN = 0.100
+# The ground station's receive stamps are taken by a Python thread (sharing the GIL with the
+# sender thread, decoding ~40 messages/s in the VM): 300 ms more for what it stamps.
+GCS_RX_MARGIN = 0.300
+
+
+def gcs_failsafe_seen_by_gcs(gcs, hb_mono, t_fs):
+    """The GCS-heartbeat failsafe as the ground station sees it, from the last heartbeat it sent:
+    STATUSTEXT 'GCS heartbeat lost' and 'Disarmed: GCS failsafe' after GCS_TIMEOUT (+ two periods +
+    the margins), the HEARTBEAT's armed bit cleared within one more HEARTBEAT period, and no pilot-
+    input failsafe (the sticks kept coming)."""
+    now = time.monotonic()
+    txts = gcs.between(t_fs, now, "STATUSTEXT")
+    print("GCS failsafe drill STATUSTEXTs: " + "; ".join(f"{1000 * (t - hb_mono):.0f} ms {m.text!r}" for t, m in txts),
+          flush=True)
+    hi = GCS_TIMEOUT + 2 * PERIOD + FS_VM_MARGIN + GCS_RX_MARGIN
+    for pat in ("GCS heartbeat lost", "Disarmed: GCS failsafe"):
+        t = next((t for t, m in txts if pat in m.text), None)
+        d = (t - hb_mono) if t is not None else float("inf")
+        print(f"MEASURED GCS failsafe: STATUSTEXT {pat!r} received {1000 * d:.0f} ms after the last GCS heartbeat",
+              flush=True)
+        check(GCS_TIMEOUT - FS_EARLY <= d <= hi, f"GCS failsafe: STATUSTEXT {pat!r} {1000 * d:.0f} ms after the last "
+              f"heartbeat, within [{1000 * (GCS_TIMEOUT - FS_EARLY):.0f}, {1000 * hi:.0f}] ms")
+    check(not [m for _, m in txts if "manual control" in m.text.lower()],
+          "GCS failsafe: no pilot-input failsafe (sticks kept coming)")
+    hbs = [(t, m) for t, m in gcs.between(hb_mono, now, "HEARTBEAT") if m.get_srcSystem() == 1]
+    t_dis = next((t for t, m in hbs if not armed(m)), None)
+    t_arm = max((t for t, m in hbs if armed(m)), default=None)
+    d = (t_dis - hb_mono) if t_dis is not None else float("inf")
+    d_arm = (t_arm - hb_mono) if t_arm is not None else float("nan")
+    print(f"MEASURED GCS failsafe: last armed HEARTBEAT {1000 * d_arm:.0f} ms, first disarmed one {1000 * d:.0f} ms "
+          "after the last GCS heartbeat", flush=True)
+    hi_hb = hi + 1.0  # HEARTBEAT goes out at 1 Hz
+    check(GCS_TIMEOUT - FS_EARLY <= d <= hi_hb and (t_arm is None or t_arm < t_dis),
+          f"GCS failsafe: HEARTBEAT armed bit cleared {1000 * d:.0f} ms after the last heartbeat, within "
+          f"[{1000 * (GCS_TIMEOUT - FS_EARLY):.0f}, {1000 * hi_hb:.0f}] ms, armed before")
+
+
 # ----------------------------------------------------------------------------- test: gcs
 def test_gcs(a):
-    cs, rig = start_rig(a, mavlink_cfg("fs_pilot_timeout_s = 1.0\nfs_gcs_timeout_s = 2.0\n"))
+    # The pilot-input timeout shortened to save VM time; the GCS failsafe as shipped (disarm, 5 s).
+    cs, rig = start_rig(a, mavlink_cfg("fs_pilot_timeout_s = 1.0\n"))
     if not check(rig.wait_ready(), "firmware up, 8 ESCs alive"):
         rig.stop()
         return
     dump = cs.Candump(os.path.join(a.workdir, "candump.log"))
     gcs = Gcs()
+    mtests, max_pct = [], 30.0
     try:
         hb = gcs.vehicle_hb(lambda m: True, 5.0)
         if not check(hb is not None, "the vehicle's HEARTBEAT arrives after our GCS heartbeat"):
@@ -316,18 +560,7 @@ def test_gcs(a):
         # Stream rates (disarmed, heartbeats only).
         t0 = time.monotonic() + 0.5
         time.sleep(5.5)
-        t1 = time.monotonic()
-        rates = {}
-        for name in ("HEARTBEAT", "ATTITUDE", "VFR_HUD", "SYS_STATUS", "SERVO_OUTPUT_RAW", "ESC_TELEMETRY_1_TO_4",
-                     "ESC_TELEMETRY_5_TO_8", "NAMED_VALUE_FLOAT"):
-            ms = [t for t, m in gcs.between(t0, t1, name) if m.get_srcSystem() == 1]
-            rates[name] = (len(ms) - 1) / (ms[-1] - ms[0]) if len(ms) >= 2 and ms[-1] > ms[0] else 0.0
-        nvf = sorted({m.name for _, m in gcs.between(t0, t1, "NAMED_VALUE_FLOAT")})
-        print("MEASURED stream rates over 5 s [Hz]: " + ", ".join(f"{k} {v:.2f}" for k, v in rates.items()) +
-              f"; NAMED_VALUE_FLOAT names {nvf}", flush=True)
-        for name, want in (("ATTITUDE", 10), ("VFR_HUD", 10), ("SYS_STATUS", 2), ("HEARTBEAT", 1),
-                           ("SERVO_OUTPUT_RAW", 2), ("ESC_TELEMETRY_1_TO_4", 10)):
-            check(abs(rates[name] - want) <= 0.2 * want, f"{name} at {rates[name]:.2f} Hz, {want} Hz +-20 %")
+        check_stream_rates(gcs, t0, time.monotonic(), "disarmed")
 
         # SET_MESSAGE_INTERVAL: ATTITUDE (30) every 200 000 us.
         ack = gcs.command(511, 30.0, 200000.0)
@@ -366,9 +599,11 @@ def test_gcs(a):
               f"indices 0..{n - 1} each received once ({len(idx_seen)} received, {len(set(idx_seen))} distinct)")
         want = ("JS_GAIN_DEFAULT", "FS_PILOT_INPUT", "FS_PILOT_TIMEOUT", "FS_GCS_ENABLE", "FS_GCS_TIMEOUT")
         check(all(w in params for w in want), f"ArduSub names present: {[w for w in want if w not in params]} missing")
-        check(abs(params.get("FS_PILOT_TIMEOUT", 0) - 1.0) < 1e-6 and abs(params.get("FS_GCS_TIMEOUT", 0) - 2.0) < 1e-6,
-              f"FS_PILOT_TIMEOUT {params.get('FS_PILOT_TIMEOUT')} / FS_GCS_TIMEOUT {params.get('FS_GCS_TIMEOUT')} "
-              "= the configuration's 1.0 / 2.0")
+        check(abs(params.get("FS_PILOT_TIMEOUT", 0) - 1.0) < 1e-6 and abs(params.get("FS_GCS_TIMEOUT", 0) - 5.0) < 1e-6
+              and params.get("FS_GCS_ENABLE") == 2.0,
+              f"FS_PILOT_TIMEOUT {params.get('FS_PILOT_TIMEOUT')} (the configuration's 1.0) / FS_GCS_TIMEOUT "
+              f"{params.get('FS_GCS_TIMEOUT')}, FS_GCS_ENABLE {params.get('FS_GCS_ENABLE')} "
+              "(the defaults 5.0, 2 = disarm)")
         g0 = params.get("JS_GAIN_DEFAULT", 0.5)
         t = time.monotonic()
         gcs.send(gcs.mav.param_set_send, 1, 1, b"JS_GAIN_DEFAULT", 0.75, 9)
@@ -402,6 +637,10 @@ def test_gcs(a):
         rig.mru.silent = False
         time.sleep(0.5)
 
+        # Motor tests (disarmed, no sticks), timed on vcan0 after the run.
+        max_pct = params.get("MOT_TEST_MAX_PCT", 30.0)
+        mtests = motor_test_drill(gcs, rig, max_pct)
+
         # Arm, modes, disarm (sticks flowing, neutral).
         gcs.sticks = {}
         time.sleep(0.3)
@@ -414,6 +653,10 @@ def test_gcs(a):
         check(gcs.vehicle_hb(lambda m: m.custom_mode == 0, 2.5) is not None, "HEARTBEAT custom_mode STABILIZE (0)")
         st = wait_status(rig, lambda s: "mode=STABILIZE" in s, 2.0)
         check(st is not None, "`status` shows mode=STABILIZE")
+        t0 = time.monotonic() + 0.3
+        time.sleep(5.3)
+        check_stream_rates(gcs, t0, time.monotonic(), "armed (STABILIZE, neutral sticks)")
+        motor_test_armed(gcs, rig)
         t = time.monotonic()
         ack = gcs.command(176, 1.0, 2.0)
         txt = gcs.statustext(t)
@@ -459,15 +702,14 @@ def test_gcs(a):
             t_fs = time.monotonic()
             time.sleep(0.05)
             fs["gcs"] = gcs.last_hb
-            end = time.monotonic() + 3.5
+            hb_mono = gcs.last_hb[0]
+            end = hb_mono + GCS_TIMEOUT + 1.5  # the default timeout, then a HEARTBEAT period and some
             while time.monotonic() < end:
                 gcs.send(gcs.mav.heartbeat_send, 18, 8, 0, 0, 4)  # ONBOARD_CONTROLLER from sysid 255
                 time.sleep(0.5)
             decoy.close()
-            txt = gcs.statustext(t_fs, timeout=0.5) or gcs.wait(lambda m: m.get_type() == "STATUSTEXT", 0.1, t_fs)
-            check(txt is not None, f"GCS failsafe STATUSTEXT: {None if txt is None else txt.text!r}")
+            gcs_failsafe_seen_by_gcs(gcs, hb_mono, t_fs)
             gcs.heartbeats = True
-            check(gcs.vehicle_hb(lambda m: not armed(m), 3.0, t_fs) is not None, "...vehicle disarmed (HEARTBEAT)")
         gcs.sticks = None
         print("final status: " + rig.status(), flush=True)
     finally:
@@ -477,7 +719,8 @@ def test_gcs(a):
     check(rc == 0, f"firmware exit status 0 after SIGTERM (got {rc})")
     raw = RawCommands(cs, frames)
     print(f"candump: {len(raw.items)} RawCommand transfers, {dump.dropped} frames dropped by candump", flush=True)
-    for key, timeout, what in (("pilot", 1.0, "no MANUAL_CONTROL"), ("gcs", 2.0, "no GCS HEARTBEAT")):
+    thrusters = vehicle_thrusters(a.vehicle)
+    for key, timeout, what in (("pilot", 1.0, "no MANUAL_CONTROL"), ("gcs", GCS_TIMEOUT, "no GCS HEARTBEAT")):
         if key not in fs:
             check(False, f"{what}: drill not run")
             continue
@@ -489,7 +732,8 @@ def test_gcs(a):
         t_from = max(wall - 0.5, thrust_from.get(key, wall) + 0.3)
         ok_before = nonzero_before(raw, t_from, wall + timeout - 0.1)
         check(ok_before, f"{what}: thrust commanded (forward stick) from before the loss until shortly before the timeout")
-        tz = first_zero_after(raw, wall)
+        # The first all-zero one after that thrust (before it, armed with neutral sticks, they are zero).
+        tz = first_zero_after(raw, max(wall, t_from))
         d = (tz - wall) if tz is not None else float("inf")
         print(f"MEASURED failsafe {what}: first all-zero RawCommand {d * 1000:.0f} ms after the last message "
               f"(timeout {timeout * 1000:.0f} ms); the test's own sends over the 1.5 s before it: {len(sent)}, "
@@ -498,11 +742,17 @@ def test_gcs(a):
             print(f"  RawCommands over [last - 0.5 s, last + 0.3 s]: {timeline(raw, wall - 0.5, wall + 0.3)}; "
                   f"over [last + timeout - 0.2 s, + 0.2 s]: {timeline(raw, wall + timeout - 0.2, wall + timeout + 0.2)}",
                   flush=True)
-        # >= the timeout (the firmware stamps arrival at its next cycle, after our send); <= timeout
-        # + one period (arrival stamp) + one period (detection) + 100 ms for the emulated VM.
-        check(timeout - 0.005 <= d <= timeout + 0.040 + 0.100,
-              f"{what}: disarmed {d * 1000:.0f} ms after it, within [{timeout * 1000:.0f} - 5, "
-              f"{timeout * 1000:.0f} + 2 x 20 + 100] ms")
+        # Lower bound: the timeout, less FS_EARLY: the firmware stamps a datagram with the time its
+        # cycle took after the command write, before the bus poll and the command socket; one sent in
+        # that gap is read by the same cycle and stamped up to that gap before our send (stamped
+        # before the send). Upper bound: + one period (read at the next cycle) + one period (the
+        # timeout seen at a cycle) + FS_VM_MARGIN.
+        check(timeout - FS_EARLY <= d <= timeout + 2 * PERIOD + FS_VM_MARGIN,
+              f"{what}: disarmed {d * 1000:.0f} ms after it, within [{timeout * 1000:.0f} - {FS_EARLY * 1000:.0f}, "
+              f"{timeout * 1000:.0f} + 2 x {PERIOD * 1000:.0f} + {FS_VM_MARGIN * 1000:.0f}] ms")
+    check(len(mtests) == 4, f"motor test drill ran ({len(mtests)} of 4 requests)")
+    for m in mtests:
+        check_motor_test(raw, m, thrusters, max_pct)
 
 
 # ----------------------------------------------------------------------------- test: mavproxy
