@@ -391,8 +391,7 @@ def motor_test_drill(gcs, rig, max_pct):
             check(ack is not None and ack.result == 0, f"{what}: ACK {res} (ACCEPTED)")
             check(txt is not None, f"{what}: STATUSTEXT {None if txt is None else txt.text!r}")
         else:
-            # "Motor test refused: throttle above MOT_TEST_MAX_PCT" is 51 characters: the text cut at 50
-            txt = gcs.statustext(tm, having="Motor test refused: throttle above MOT_TEST_MAX_PC")
+            txt = gcs.statustext(tm, having="Motor test refused: throttle > MOT_TEST_MAX_PCT")
             check(ack is not None and ack.result in (1, 2, 4), f"{what}: refused, ACK {res}")
             check(txt is not None, f"{what}: STATUSTEXT says why {None if txt is None else txt.text!r}")
         recs.append({"what": what, "t": t, "motor": motor, "pct": pct, "seconds": secs, "accepted": want_ok})

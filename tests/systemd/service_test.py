@@ -32,7 +32,8 @@ on a tmpfs overlay over its root; vcan0 up). What a user does, in order, and wha
             conffile kept, the package at the new version, the process still runs the old binary.
   config    an unknown key in the conffile, `systemctl restart`: exit status 2, the one-line error
             in the journal, not restarted (failed, NRestarts unchanged after 2 x RestartSec).
-  stop      the configuration restored, started, armed, `systemctl stop`: the last RawCommand on
+  stop      the configuration restored, started, armed, a heading step; candump: RawCommand at
+            50 Hz (within 10 %); `systemctl stop`: the last RawCommand on
             the bus is all zero (and thrust was commanded in the second before), the telemetry rows
             this run appended == the cycles and log records of its stop line, none dropped.
   security  `systemd-analyze security rov-firmware`: the exposure score, printed, <= 2.0 (the
@@ -432,6 +433,7 @@ def test(a):
     check(rc == 0, "started again with the configuration restored")
     dump = cs.Candump(os.path.join(out, "candump.log"))
     check(arm(), "armed")
+    time.sleep(3.0)
     # A heading step, so that the second before the stop has thrust on the bus for certain.
     hdg = float(kv(status()).get("heading_deg", "0"))
     check(command(SOCK, f"heading {(hdg + 30.0) % 360.0:.1f}").startswith("ok heading"), "heading +30 deg")
@@ -443,6 +445,10 @@ def test(a):
     xf = [x for x in cs.transfers(frames, 1030, 10) if "msg" in x]
     last = xf[-1] if xf else None
     check(last is not None and not any(cs.cmd_list(last["msg"])), "the last RawCommand on the bus is all zero")
+    armed_span = [x["t"] for x in xf if x["t"] < t_term]
+    if check(len(armed_span) > 50, f"candump: {len(armed_span)} RawCommands before the stop"):
+        rate = (len(armed_span) - 1) / (armed_span[-1] - armed_span[0])
+        check(45.0 <= rate <= 55.0, f"candump: RawCommand at {rate:.1f} Hz (50 Hz +- 10 %)")
     before = [x for x in xf if t_term - 1.0 <= x["t"] < t_term]
     check(any(any(cs.cmd_list(x["msg"])) for x in before),
           f"...and thrust was commanded in the second before the stop ({len(before)} commands)")
