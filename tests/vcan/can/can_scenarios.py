@@ -379,8 +379,15 @@ def sc_flood(a):
     cycles_in_gap = round(gap / 0.020) - 1
     check(int(counters["tx_enobufs"]) >= cycles_in_gap - 2,
           f"ENOBUFS count {counters['tx_enobufs']} covers the ~{cycles_in_gap} cycles of the gap")
+    # Every refused transfer took its transfer id: across the gap the 5-bit id advances by the
+    # missing cycles + 1 (mod 32), +-1 for a cycle the observer's gap edges misplace. (The old
+    # check, "advanced by more than 1", failed whenever the gap held a multiple of 32 cycles.)
     tids = [t["tid"] for t in tr]
-    check(tids[after] != (tids[after - 1] + 1) % 32, "transfer id advanced across the dropped transfers")
+    adv = (tids[after] - tids[after - 1]) % 32
+    want = (cycles_in_gap + 1) % 32
+    check(min((adv - want) % 32, (want - adv) % 32) <= 1,
+          f"transfer id advanced across the dropped transfers by {adv} (mod 32; {cycles_in_gap} missing cycles "
+          f"-> {want} +- 1)")
     in_flood = [t for t in ts if flood_t0 <= t < flood_t1]
     print(f"MEASURED cangen_flood_phase: {len(in_flood)} RawCommand transfers in {flood_t1 - flood_t0:.2f} s "
           f"({len(in_flood) / max(1e-9, flood_t1 - flood_t0):.1f} Hz), rx_codec_drops={counters['rx_codec']} "
