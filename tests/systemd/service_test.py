@@ -36,10 +36,16 @@ on a tmpfs overlay over its root; vcan0 up). What a user does, in order, and wha
             50 Hz (within 10 %); `systemctl stop`: the last RawCommand on
             the bus is all zero (and thrust was commanded in the second before), the telemetry rows
             this run appended == the cycles and log records of its stop line, none dropped.
+  rotate    (inside stop, while armed) `logrotate -f /etc/logrotate.d/rov-firmware`: the log renamed
+            (dateext, not compressed yet), the service not restarted, a new telemetry.csv with its
+            header; the rows of the run in the two files together == its cycles.
+  remove    `dpkg -r` of the running service: prerm stops it (zero command, stop line), the conffile
+            stays; `dpkg --purge`: conffile and enable link gone, user rov and the telemetry kept.
   security  `systemd-analyze security rov-firmware`: the exposure score, printed, <= 2.0 (the
             offline figure of tests/package/test_package.sh).
 """
 import argparse
+import glob
 import json
 import os
 import re
@@ -232,13 +238,19 @@ def gcs_heartbeat_answered(src_ip, dst_ip, seconds=6.0):
     return got
 
 
-def telemetry_lines():
+def telemetry_lines(path=TELEMETRY):
+    """(lines, ends with a whole line) of a telemetry file; (0, True) when there is none."""
     try:
-        with open(TELEMETRY, "rb") as f:
+        with open(path, "rb") as f:
             data = f.read()
     except FileNotFoundError:
         return 0, True
     return data.count(b"\n"), data.endswith(b"\n") or not data
+
+
+def first_line(path):
+    with open(path, "rb") as f:
+        return f.readline()
 
 
 def edit_conf(text):
@@ -434,6 +446,19 @@ def test(a):
     dump = cs.Candump(os.path.join(out, "candump.log"))
     check(arm(), "armed")
     time.sleep(3.0)
+    # logrotate's daily job, forced, while armed: the file renamed, SIGHUP (its postrotate), the
+    # firmware reopens telemetry.csv with a header; rows before in the renamed file, none lost.
+    pid = main_pid()
+    rc, _ = run(["logrotate", "-f", "/etc/logrotate.d/rov-firmware"])
+    rotated = sorted(glob.glob(TELEMETRY + "-*"))
+    check(rc == 0 and len(rotated) == 1 and not rotated[0].endswith(".gz"),
+          f"logrotate -f: the log renamed to {rotated} (delaycompress: not compressed yet)")
+    time.sleep(2.0)
+    check(main_pid() == pid and show("ActiveState")["ActiveState"] == "active", "...the service not restarted by it")
+    n_new, _ = telemetry_lines()
+    if check(rotated and os.path.exists(TELEMETRY) and n_new > 10 and first_line(TELEMETRY) == first_line(rotated[0]),
+             f"...a new telemetry.csv, its CSV header and {n_new - 1} rows 2 s later (SIGHUP reopened it)"):
+        print(f"rotated file {rotated[0]}: {telemetry_lines(rotated[0])[0]} lines", flush=True)
     # A heading step, so that the second before the stop has thrust on the bus for certain.
     hdg = float(kv(status()).get("heading_deg", "0"))
     check(command(SOCK, f"heading {(hdg + 30.0) % 360.0:.1f}").startswith("ok heading"), "heading +30 deg")
@@ -455,18 +480,42 @@ def test(a):
     stop = wait_journal(cur, r"rov_firmware: stopped")
     if check(stop is not None, "the stop line in the journal" + (f": {stop[2][:160]}..." if stop else "")):
         m = re.search(r"; (\d+) cycles .*; log (\d+) records, (\d+) dropped", stop[2])
-        lines1, nl = telemetry_lines()
-        rows = lines1 - lines0
+        # The rows of this run: appended to the old file up to the rotation, then the new file's
+        # rows after its header.
+        old_lines, nl_old = telemetry_lines(rotated[0]) if rotated else (lines0, True)
+        new_lines, nl = telemetry_lines()
+        rows = (old_lines - lines0) + (new_lines - 1 if rotated else new_lines - lines0)
         if check(m is not None, "stop line has cycles and log records"):
             cycles, records, dropped = (int(g) for g in m.groups())
-            check(rows == cycles == records and dropped == 0 and nl,
-                  f"telemetry complete: {rows} rows appended, {cycles} cycles, {records} records, {dropped} dropped")
+            check(rows == cycles == records and dropped == 0 and nl and nl_old,
+                  f"telemetry complete across the rotation: {old_lines - lines0} + {new_lines - 1} rows, "
+                  f"{cycles} cycles, {records} records, {dropped} dropped")
 
     # ---------------------------------------------------------------- security
     rc, txt = run(["systemd-analyze", "security", "--no-pager", UNIT])
     m = re.search(r"Overall exposure level for \S+: ([0-9.]+)", txt)
     if check(m is not None, "systemd-analyze security rated the unit"):
         check(float(m.group(1)) <= 2.0, f"systemd-analyze security rov-firmware: exposure {m.group(1)} (<= 2.0)")
+
+    # ---------------------------------------------------------------- remove and purge
+    rc, _ = run(["systemctl", "start", "rov-firmware"])
+    check(rc == 0, "started once more, for the removal")
+    cur = cursor()
+    rc, txt = run(["dpkg", "-r", "rov-firmware"])
+    s = show("ActiveState", "LoadState")
+    check(rc == 0 and s.get("ActiveState") == "inactive",
+          f"dpkg -r: the running service stopped by prerm (ActiveState={s.get('ActiveState')}, "
+          f"LoadState={s.get('LoadState')})")
+    check(wait_journal(cur, r"rov_firmware: stopped \(zero command sent\)") is not None,
+          "...with its zero command (the stop line in the journal)")
+    check(not os.path.exists("/usr/bin/rov_firmware") and os.path.exists(CONF),
+          "...the binary removed, the conffile kept until purge")
+    rc, _ = run(["dpkg", "--purge", "rov-firmware"])
+    kept_user = subprocess.run(["getent", "passwd", "rov"], stdout=subprocess.DEVNULL).returncode == 0
+    check(rc == 0 and not os.path.exists(CONF) and kept_user and os.path.exists(TELEMETRY)
+          and not os.path.lexists("/etc/systemd/system/multi-user.target.wants/" + UNIT),
+          "dpkg --purge: the conffile and the enable link gone; user rov and the telemetry kept (README)")
+
     sim.terminate()
     sim.wait(timeout=20)
 
