@@ -48,6 +48,9 @@ message(STATUS "MAVLink: pymavlink ${_rov_pymavlink_version} (${ROV_MAVGEN_PYTHO
 add_library(rov_mavlink_c INTERFACE)
 add_dependencies(rov_mavlink_c rov_mavlink_generate)
 target_include_directories(rov_mavlink_c SYSTEM INTERFACE ${ROV_MAVLINK_INCLUDE} ${ROV_MAVLINK_INCLUDE}/ardupilotmega)
+# ... and our one wrapper that includes it (rov/mavlink/mavlink_c.hpp: the pragmas that keep
+# GCC's post-inlining warnings about the generated code out of our -Werror builds).
+target_include_directories(rov_mavlink_c INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The generated accessors read multi-byte fields straight out of the packed payload by a cast
 # pointer when MAVLINK_ALIGNED_FIELDS is 1 (its default): an unaligned load, undefined
 # behaviour that UBSan reports and that can fault on Arm targets. 0 makes every accessor copy

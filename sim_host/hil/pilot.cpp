@@ -8,8 +8,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-// The generated MAVLink 2 C library (pymavlink's mavgen, dialect ardupilotmega).
-#include <ardupilotmega/mavlink.h>
+// The generated MAVLink 2 C library (pymavlink's mavgen, dialect ardupilotmega), through its
+// one wrapper.
+#include "rov/mavlink/mavlink_c.hpp"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
