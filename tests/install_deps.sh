@@ -7,11 +7,13 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 packages=(
   cmake make g++ libeigen3-dev libtomlplusplus-dev rapidjson-dev   # build
+  git                                                 # the firmware's version header (its test reads git describe)
   libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
   python3 python3-matplotlib                          # rov_sim plots
   clang clang-format                                  # fuzzing (libFuzzer), style check
   python3-venv python3-nmea2 python3-can              # independent protocol peers for tests
   systemd passwd                                      # the systemd tier boots this systemd in a VM (useradd there)
+  logrotate                                           # the systemd tier forces the package's logrotate job
 )
 missing=()
 for p in "${packages[@]}"; do

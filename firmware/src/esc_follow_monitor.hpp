@@ -7,11 +7,11 @@
 // marks it failed so the allocation is rebuilt without it, as for a silent ESC.
 //
 // Prediction: rpm is taken linear in the command beyond the deadband (the structure of the
-// T200 model [MG] in shared/vehicles/bluerov2_heavy.md 5.6 c, and of our thrust curve,
+// T200 model [MG] in sim_host/vehicles/BLUEROV2_HEAVY.md 5.6 c, and of our thrust curve,
 // core/thrust_curve.hpp, whose thrust is quadratic in that distance):
 //   x = (|u| - u_db) / (1 - u_db) clamped to [0, 1],   rpm_pred = sign(u) max_rpm x   (1)
 // max_rpm default 3900 rpm ([MG]: |rpm| <= 3900). The ESC and the telemetry lag the command
-// (thruster dynamics, bluerov2_heavy.md 5.7: mean delay ~0.03 s [VB]; esc.Status at 10-50 Hz;
+// (thruster dynamics, BLUEROV2_HEAVY.md 5.7: mean delay ~0.03 s [VB]; esc.Status at 10-50 Hz;
 // one loop period), so the measured rpm is accepted anywhere in the band spanned by the
 // prediction (1) and the prediction passed through a first-order lag lag_s, widened by
 //   tol = tolerance_rpm + tolerance_share * max(|rpm_pred|, |rpm_lagged|).           (2)
@@ -32,7 +32,7 @@ namespace rov::fw {
 
 struct EscFollowConfig {
   bool enabled = true;
-  double max_rpm = 3900.0;            ///< rpm at |u| = 1 [rpm] ([MG], bluerov2_heavy.md 5.6 c)
+  double max_rpm = 3900.0;            ///< rpm at |u| = 1 [rpm] ([MG], BLUEROV2_HEAVY.md 5.6 c)
   double tolerance_rpm = 500.0;       ///< absolute part of the band (2) [rpm]
   double tolerance_share = 0.25;      ///< relative part of the band (2), of the predicted |rpm|
   double lag_s = 0.2;                 ///< first-order lag of the lagged prediction [s]

@@ -38,10 +38,10 @@ enum class CycleTrigger : std::uint8_t {
 struct DepthSettings {
   bool enabled = false;
   std::string device = "/dev/i2c-1";    ///< i2c-dev node of the sensor's bus
-  int address = 0x76;                   ///< 7-bit I2C address (operator-and-navigation.md B1)
+  int address = 0x76;                   ///< 7-bit I2C address (hal/ms5837/DATASHEET.md, "I2C interface and commands")
   bool smbus = true;                    ///< I2C_SMBUS transfers (true) or plain I2C_RDWR (false)
-  int osr = 1024;                       ///< oversampling 256..8192 (ArduPilot uses 1024, B1)
-  double fluid_density_kg_m3 = 997.0;   ///< fresh 997, sea 1029 (B1)
+  int osr = 1024;                       ///< oversampling 256..8192 (ArduPilot uses 1024, same section)
+  double fluid_density_kg_m3 = 997.0;   ///< fresh 997, sea 1029 (DATASHEET.md, "Pressure to depth")
   double surface_pressure_pa = 0.0;     ///< > 0: fixed surface pressure; 0: the mean of the first second on deck [Pa]
   double max_vertical_speed_m_s = 3.0;  ///< faster depth changes are implausible and not used [m/s]
 };
@@ -50,13 +50,13 @@ struct DepthSettings {
 struct DvlSettings {
   bool enabled = false;
   bool serial = false;                     ///< transport: "tcp" (JSON, port 16171) or "serial" (wrz)
-  std::string address = "192.168.194.95";  ///< numeric IPv4/IPv6 (the A50's static fallback address, B2)
+  std::string address = "192.168.194.95";  ///< numeric IPv4/IPv6 (A50 static fallback, hal/dvl/PROTOCOL.md)
   int port = 16171;
   std::string device;                            ///< serial transport: the tty
-  std::uint32_t baud = 115200;                   ///< serial transport (B2)
+  std::uint32_t baud = 115200;                   ///< serial transport (hal/dvl/PROTOCOL.md, "Serial protocol")
   double mounting_rpy_deg[3] = {0.0, 0.0, 0.0};  ///< DVL axes in body axes [deg]
   double lever_arm_m[3] = {0.0, 0.0, 0.0};       ///< DVL head from the vehicle origin, body axes [m]
-  double receive_timeout_s = 3.0;                ///< no report for this long: reconnect (BlueOS: 3 s, B3) [s]
+  double receive_timeout_s = 3.0;                ///< silent this long: reconnect [s] (BlueOS 3 s: core/NAVIGATION.md)
 };
 
 /// [nav]: the navigation filter (core/include/rov/core/nav_filter.hpp).

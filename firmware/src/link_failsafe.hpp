@@ -1,5 +1,5 @@
-// The operator-link failsafes, ArduSub's semantics (shared/operator-and-navigation.md A1,
-// [FS], [PAR]), as pure logic fed with the times of accepted link traffic:
+// The operator-link failsafes, ArduSub's semantics (hal/mavlink/README.md, "Failsafes", [FS],
+// [PAR]), as pure logic fed with the times of accepted link traffic:
 //
 //  - pilot input: armed and no accepted MANUAL_CONTROL for FS_PILOT_TIMEOUT (3 s) ->
 //    neutral sticks (hold attitude and heading) and FS_PILOT_INPUT (default disarm;

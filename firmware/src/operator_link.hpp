@@ -12,7 +12,7 @@
 //    becomes the reply address (unless [mavlink] topside is fixed). A HEARTBEAT of another
 //    type from the GCS sysid (a camera, a companion process using sysid 255) is counted and
 //    does NOT feed the GCS failsafe: only a ground station's heartbeat says an operator is
-//    there (shared doc C: local processes kept ArduSub's failsafe from firing).
+//    there (hal/mavlink/README.md, "Field reports": local processes kept ArduSub's failsafe from firing).
 //  - MANUAL_CONTROL -> port.manual_control (x, y, z, r, buttons | buttons2 << 16).
 //  - COMMAND_LONG, each answered by COMMAND_ACK (result = the port's reply or ours):
 //      400 ARM_DISARM (param1 1 arm / 0 disarm, param2 21196 force), 176 DO_SET_MODE (param1

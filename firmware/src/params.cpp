@@ -1,7 +1,7 @@
 // Operator parameters over MAVLink's parameter protocol (PARAM_REQUEST_LIST,
 // PARAM_REQUEST_READ, PARAM_SET -> PARAM_VALUE).
 //
-// Names: ArduSub's where ArduSub has the parameter (shared doc A1 [PAR]), so QGroundControl's
+// Names: ArduSub's where ArduSub has the parameter (hal/mavlink/README.md, [PAR]), so QGroundControl's
 // Sub pages and a pilot's habits carry over; ours otherwise:
 //
 //   index name               type   range        unit   armed  OperatorParams field

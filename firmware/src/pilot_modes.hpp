@@ -1,7 +1,7 @@
 // Pilot modes as pure policy: pilot sticks + vehicle pose + operator parameters -> the
 // controller's reference and the open-loop (feed-forward) wrench. No I/O, no clock: the app
 // calls update() once per cycle with dt. ArduSub's semantics where they exist
-// (shared/operator-and-navigation.md A1, [MAN], [STAB]):
+// (hal/mavlink/README.md, "Modes", [MAN], [STAB], [ALT], [PH]):
 //
 //  MANUAL (19)   sticks -> body-frame wrench, open loop; the adaptive controller does not
 //                step (estimates frozen). Full stick at gain 1 = pilot_wrench_fraction of
@@ -27,9 +27,9 @@
 //                reference integrates, never leading the measured depth by more than
 //                kMaxDepthLeadM; released, the depth reference stops where the reference model
 //                comes to rest (z_d + z_d'/omega_0, as for yaw), so the vehicle holds the depth
-//                it reached without the bounce-back ArduSub users report (operator-and-
-//                navigation.md C, ardupilot#9797). Forward/lateral sticks: open loop as in
-//                STABILIZE. Needs a valid depth.
+//                it reached without the bounce-back ArduSub users report
+//                (hal/mavlink/README.md, "Field reports", ardupilot#9797). Forward/lateral
+//                sticks: open loop as in STABILIZE. Needs a valid depth.
 //  POSHOLD (16)  as ALT_HOLD, and surge/sway are closed loop on the earth-frame position:
 //                forward/lateral sticks are a body-frame velocity reference (pilot_speed_m_s
 //                at full stick and gain 1, [PH]) rotated by the measured heading into north/

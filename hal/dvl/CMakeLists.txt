@@ -1,4 +1,4 @@
-# Water Linked DVL A50 protocol code (operator-and-navigation.md B2): line framer, JSON
+# Water Linked DVL A50 protocol code (facts: hal/dvl/PROTOCOL.md): line framer, JSON
 # report parser (RapidJSON SAX, in situ, heap-free), serial wrz/wrp parser with CRC-8,
 # validation, mounting rotation, DVL-clock mapping and the decoder that ties them to the
 # HAL samples. Pure: no OS header, no I/O, no heap, no exceptions (the core/ check is

@@ -1,5 +1,5 @@
 # MRU telegram parsers (Kongsberg Seatex $PSXN NMEA and binary EM Attitude 3000), see
-# protocols.md section 3. Pure byte-stream code: no OS headers, no heap, no exceptions;
+# hal/mru/PROTOCOL.md. Pure byte-stream code: no OS headers, no heap, no exceptions;
 # the serial backend (termios/poll) wraps it. The core/ purity check is reused here.
 add_library(rov_mru STATIC
   src/decimal.cpp

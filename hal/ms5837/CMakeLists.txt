@@ -1,7 +1,7 @@
 # TE MS5837-30BA (Blue Robotics Bar30) depth sensor, the pure part: PROM CRC-4, first- and
 # second-order compensation, the non-blocking conversion state machine over an abstract
 # I2C bus, and the pressure -> depth conversion with surface calibration and plausibility
-# gate (operator-and-navigation.md B1). No OS headers, no heap, no exceptions: the core/
+# gate (facts: hal/ms5837/DATASHEET.md). No OS headers, no heap, no exceptions: the core/
 # purity check is reused here. The Linux i2c-dev backend is hal/linux_i2c.
 add_library(rov_ms5837 STATIC
   src/ms5837.cpp

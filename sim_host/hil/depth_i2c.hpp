@@ -23,7 +23,7 @@
 //   pressure_per_temperature and latency_s (the driver's own schedule does that), temperature_c
 //   (TEMP is fixed near 20 degC by the stub's calibration).
 //   Fault depth_silent: the ADC reads 0 while it is active, which a real MS5837 returns for a
-//   read without a finished conversion ([DS] p.11, B1): the driver counts adc_zero errors,
+//   read without a finished conversion ([DS] p.11, hal/ms5837/DATASHEET.md): the driver counts adc_zero errors,
 //   re-initialises after errors_before_reinit, and the firmware's depth goes stale.
 // close(): ADC 0 again (a firmware still running sees no frozen depth), then the node closed.
 #pragma once

@@ -69,7 +69,7 @@ class JsonOut {
   bool ok_ = true;
 };
 
-constexpr const char* kFormat = "json_v3.3";  // B2 (current docs)
+constexpr const char* kFormat = "json_v3.3";  // hal/dvl/PROTOCOL.md (current docs)
 constexpr const char* kLineEnd = "\r\n";      // [WLPY] splits on CR LF
 
 }  // namespace

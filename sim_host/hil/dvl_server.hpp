@@ -1,11 +1,11 @@
 // The simulated Water Linked DVL A50 of `rov_sim hil --dvl ADDR:PORT`: the DVL model
 // (sim_host/plant/nav_sensor_models.hpp, the scenario's [sensors.dvl] table) behind a TCP
-// server like the DVL's own (operator-and-navigation.md B2, [WLJ] dvl-json-protocol.md: TCP
-// port 16171, one JSON report per line).
+// server like the DVL's own (hal/dvl/PROTOCOL.md, "Network" and "TCP JSON protocol", [WLJ]
+// dvl-json-protocol.md: TCP port 16171, one JSON report per line).
 //
 // Reports, each one line ended by CR LF (Water Linked's own dvl-python tcp parser [WLPY]
 // splits the stream on "\r\n"; a reader that splits on LF sees the CR as JSON whitespace):
-//   velocity report at the model's rate (2-15 Hz by altitude, B2):
+//   velocity report at the model's rate (2-15 Hz by altitude, "Velocity-and-transducer report"):
 //     {"time":ms since the previous report,"vx","vy","vz" [m/s, DVL axes],"fom" [m/s],
 //      "covariance":[[..3],[..3],[..3]] [(m/s)^2],"altitude" [m],
 //      "transducers":[{"id":0..3,"velocity","distance","rssi","nsd","beam_valid"} x 4],
@@ -45,7 +45,7 @@
 
 namespace rov::sim::hil {
 
-inline constexpr std::uint16_t kDvlTcpPort = 16171;  ///< B2 [WLJ]
+inline constexpr std::uint16_t kDvlTcpPort = 16171;  ///< hal/dvl/PROTOCOL.md [WLJ]
 inline constexpr std::size_t kDvlJsonMax = 2048;     ///< longest report line (~1.1 kB with 17-digit numbers)
 
 /// "ADDR:PORT" (an IPv4 address or a host name; port 0..65535, 0 = any free port) into `out`.

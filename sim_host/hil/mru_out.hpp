@@ -1,5 +1,5 @@
 // The simulated Kongsberg Seatex MRU of the host-in-the-loop simulator: the plant's motion
-// converted to the sensor's conventions (protocols.md section 3) and written as
+// converted to the sensor's conventions (hal/mru/PROTOCOL.md, "Units and signs") and written as
 // $PSXN,24 then $PSXN,23 on the master side of a pseudo-terminal.
 //
 // Conversion from the plant (NED earth frame, body x forward / y starboard / z down, zyx

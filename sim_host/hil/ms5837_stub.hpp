@@ -10,10 +10,10 @@
 // Why a special calibration: i2c-stub (drivers/i2c/i2c-stub.c; the kernel's Documentation/
 // i2c/i2c-stub.rst) is a plain 256-register file. A "send byte" (the MS5837's reset and
 // convert commands) only moves its pointer, and both conversions read their result from the
-// same register, ADC read 0x00 ([DS] p.9-11, operator-and-navigation.md B1). The simulator
+// same register, ADC read 0x00 ([DS] p.9-11, hal/ms5837/DATASHEET.md). The simulator
 // therefore cannot know whether the driver started D1 (pressure) or D2 (temperature): the
 // same value serves as both. The PROM below makes the pressure depend on D1 alone
-// (compensation of rov/ms5837/ms5837.hpp, B1 [DS] REV C2 p.11):
+// (compensation of rov/ms5837/ms5837.hpp, DATASHEET.md "Compensation (30BA)", [DS] REV C2 p.11):
 //   C3 = TCS = 0, C4 = TCO = 0, C6 = TEMPSENS = 0
 //   => TEMP = 2000 + dT C6 / 2^23 = 2000 (20.00 degC) for any D2,
 //      OFF = C2 2^16, SENS = C1 2^15 (no dT terms),
@@ -55,7 +55,7 @@ inline constexpr std::uint16_t kC6 = 0U;                  ///< TEMPSENS: TEMP = 
 /// Pressures the stub represents to one LSB with TEMP2 within 0.05 degC of 20 degC [Pa].
 inline constexpr double kMinPressurePa = 50'000.0;
 inline constexpr double kMaxPressurePa = 600'000.0;
-/// The driver's pressure LSB: P2 is in 0.1 mbar (B1 [MSPY], [BARO]) [Pa].
+/// The driver's pressure LSB: P2 is in 0.1 mbar (DATASHEET.md, [MSPY], [BARO]) [Pa].
 inline constexpr double kLsbPa = 10.0;
 
 /// The seven PROM words as the sensor holds them (C0 with its valid CRC-4, C1..C6).

@@ -1,5 +1,5 @@
 // The pilot of `rov_sim hil --mavlink HOST:PORT`: a ground station as QGroundControl is one
-// for ArduSub (/work/shared/operator-and-navigation.md A1), flying the firmware from the
+// for ArduSub (hal/mavlink/README.md, "What the ground station sends"), flying the firmware from the
 // scenario file's [[pilot]] tables over MAVLink 2 on UDP. Messages are encoded by the C
 // library generated from the pinned pymavlink (target rov_mavlink_c), not by the
 // firmware's own code.

@@ -1,7 +1,7 @@
 // The simulated ESC's telemetry model, shared by `rov_sim hil` (esc.Status on the bus,
 // sim_host/hil/esc_bus.hpp) and `rov_sim scenario` ([sensors.esc]): illustrative, not a
 // motor model. rpm linear in the distance from the deadband, as thrust is quadratic in it
-// (core/thrust_curve.hpp; the structure of [MG], shared/vehicles/bluerov2_heavy.md 5.6 c):
+// (core/thrust_curve.hpp; the structure of [MG], sim_host/vehicles/BLUEROV2_HEAVY.md 5.6 c):
 //   rpm = sign(F) kEscModelMaxRpm sqrt(|F| / F_max)   [rpm]
 // with F the thruster's actual thrust and F_max the curve's maximum in that direction.
 #pragma once

@@ -2,37 +2,39 @@
 // (MS5837-30BA) and a Water Linked DVL A50 bottom-tracking velocity log. Deterministic from a
 // seed: std::mt19937_64 (fully specified by the C++ standard) with our own Box-Muller
 // transform, one independent stream per sensor, so enabling one sensor never changes the other's
-// noise. Facts cite /work/shared/operator-and-navigation.md (B1, B2) and its source keys; every
-// number that no source gives is marked "assumption" and is configurable.
+// noise. Facts cite hal/ms5837/DATASHEET.md (Bar30), hal/dvl/PROTOCOL.md (A50; quoted headings
+// below are its sections) and their source keys; every number that no source gives is marked
+// "assumption" and is configurable.
 //
 // Frames: NED earth frame, body x forward / y starboard / z down (as the plant), zyx Euler
 // angles eta = (x, y, z, phi, theta, psi), body velocities nu = (u, v, w, p, q, r). The plant's
 // origin is the vehicle's reference point (the CG in this vehicle model); offsets are from it in
 // body axes. z is depth below the surface (the scenarios start at 1-2 m).
 //
-// Depth sensor (B1):
+// Depth sensor (hal/ms5837/DATASHEET.md):
 //   z_s = z + (R_nb r_s)_z                          sensor depth, r_s its mounting offset
 //   p   = p_surface + rho g max(z_s, 0)             hydrostatic absolute pressure [Pa]
 //   p_reported = q * round((p + n) / q)             n ~ N(0, noise_pa^2), q = 10 Pa (0.1 mbar LSB
-//                                                   the driver reports, B1 [MSPY]/[BARO])
+//                                                   the driver reports, [MSPY]/[BARO])
 //   depth_m = (p_reported - p_surface) / (rho g)    as a driver configured with the same rho,
-//                                                   p_surface does (B1 [MSPY]: depth = (P - P0)/(rho g))
+//                                                   p_surface does ([MSPY]: depth = (P - P0)/(rho g))
 // Sampling follows hal/ms5837's state machine: one conversion per slot at rate_hz (its 50 Hz
 // service), one temperature (D2) slot before every pressure_per_temperature pressure (D1) slots
 // (10 as hal/ms5837), no pressure sample in a D2 slot. A sample is the state at its slot time;
 // it becomes available latency_s later (stamp t_avail_s).
 //
-// DVL A50 (B2): 4 beams in a Janus array, beam angle 22.5 deg from the z axis (the A50 spec sheet
-// as a third party copied it, github.com/nschang/mr-dvl/wiki, read at the stored address
+// DVL A50 (hal/dvl/PROTOCOL.md): 4 beams in a Janus array, beam angle 22.5 deg from the z axis
+// (the A50 spec sheet as a third party copied it, github.com/nschang/mr-dvl/wiki, read at the stored address
 // https://github.pcpt.cc/nschang/mr-dvl/wiki: "Transducer beam angle: 22.5 degrees"; the same
 // page gives "Velocity resolution: 0.1 mm/s", "Long term accuracy: +-1.01 % (Standard version) or
 // +-0.1 % (Performance version)", "Max velocity: 3.75 m/s", "Min altitude: 5 cm", "Max altitude:
-// 50 meters"; Water Linked's datasheet itself is a download link only, B2/E).
+// 50 meters"; Water Linked's datasheet itself is a download link only, hal/dvl/PROTOCOL.md,
+// "Not confirmed").
 //   v_head   = v_body + omega x r_lever             velocity of the DVL origin, body axes
 //   v_dvl    = R_bd^T v_head                        DVL axes; R_bd = Rz(yaw) Ry(pitch) Rx(roll) of
 //                                                   mounting_rpy (DVL axes -> body axes). The DVL's
 //                                                   own mounting_rotation_offset is taken as 0, so
-//                                                   it reports in its body axes ([axes.md], B2)
+//                                                   it reports in its body axes ([axes.md])
 //   beam i   = d_i . v_dvl (1 + scale_error) + n_i  n_i ~ N(0, sigma_b^2), d_i the beam direction
 //   reported = least squares over the 4 beams       v = (D^T D)^-1 D^T m
 //   covariance = sigma_b^2 (D^T D)^-1               exactly the covariance of the reported v; with
@@ -49,16 +51,16 @@
 // z/x ratio, 0.26-0.33, fits the beam geometry's 0.293); 1 mm/s is about six times that, for a
 // moving vehicle over a real seabed, and the size of "+-0.1 cm/s long term accuracy" on
 // https://waterlinked.github.io/docs/dvl/dvl-a50/. The output is not quantised: the JSON
-// reports carry full floats ([WLJ] example: vx = -3.713480691658333e-05), so the 0.1 mm/s
+// reports carry full floats ([WLJ-ex] example: vx = -3.713480691658333e-05), so the 0.1 mm/s
 // resolution is not a rounding step of the output.
 // Bottom lock: a flat seabed at seabed_depth_m (NED z). h = seabed - z_dvl; beam ranges
 // h / (R_nd d_i)_z, altitude h / (R_nd e_z)_z (the range along the DVL's z axis, [WLJ]
 // "distance to the reflecting surface along the Z axis"). Lock iff h > 0, every beam points
-// down to the seabed, and 0.05 m <= altitude <= 50 m (B2 [overview.md]). No lock (or a forced
+// down to the seabed, and 0.05 m <= altitude <= 50 m ("Device", [overview.md]). No lock (or a forced
 // loss): velocity_valid false, vx = vy = vz = fom = covariance = 0, altitude -1, beams invalid
 // with distance -1 (assumption: [WLS] reports distance -1 for a beam without decode).
-// Report rate (B2: 2-15 Hz depending on altitude): the A50 range modes of
-// https://docs.waterlinked.com/dvl/range-mode/ ("auto" range mode):
+// Report rate ("Velocity-and-transducer report": 2-15 Hz depending on altitude): the A50 range
+// modes of https://docs.waterlinked.com/dvl/range-mode/ ("auto" range mode):
 //   mode  altitude [m]   rate [Hz]
 //   0     0.05 - 0.6     15
 //   1     0.3  - 3.0     10
@@ -70,13 +72,13 @@
 // range the rate falls linearly from the higher figure at the band's lower altitude to the
 // lower figure at its upper altitude (assumption: the page gives only the range). The next
 // report follows 1 / rate after a ping. Without lock: search_rate_hz (default 2 Hz, the low end
-// of B2's 2-15 Hz; assumption). rate_hz > 0 replaces the law with a fixed rate.
+// of the documented 2-15 Hz; assumption). rate_hz > 0 replaces the law with a fixed rate.
 // Beam layout (assumption: [axes.md]'s numbering is a picture only): beam i at azimuth
 // 45 + 90 i deg from +x toward +y (id 0 forward-starboard, 1 aft-starboard, 2 aft-port, 3
 // forward-port), tilted beam_angle from +z. Beam "velocity" is the along-beam component of the
 // DVL's velocity (assumption on the sign). rssi = -30 dBm at 0.55 m falling 20 log10(range) and
-// nsd = -90 dBm (illustrative, near the [WLJ] example's -27..-31 dBm and -88..-97 dBm).
-// Dead reckoning (position_local, B2): the DVL integrates its reported velocity, rotated by the
+// nsd = -90 dBm (illustrative, near the [WLJ-ex] example's -27..-31 dBm and -88..-97 dBm).
+// Dead reckoning (position_local, "Dead-reckoning report"): the DVL integrates its reported velocity, rotated by the
 // true attitude (the A50's AHRS taken as perfect), over the time since the previous report, in a
 // level frame whose x is the DVL's heading at the first ping (reset), z down; std grows by
 // fom * dt per valid report (assumption); roll/pitch/yaw are the DVL's attitude, yaw relative to
@@ -95,14 +97,16 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-inline constexpr double kStandardGravity_m_s2 = 9.80665;  ///< B1 [MSPY]
+// Constants: hal/ms5837/DATASHEET.md ("Pressure to depth", "Resolution and range") and
+// hal/dvl/PROTOCOL.md ("Device").
+inline constexpr double kStandardGravity_m_s2 = 9.80665;  ///< [MSPY]
 inline constexpr double kStandardAtmosphere_pa =
     101325.0;  ///< ISA sea-level pressure ([MSPY] uses 101300 as its surface reference)
-inline constexpr double kFreshWaterDensity_kg_m3 = 997.0;  ///< B1 [MSPY] DENSITY_FRESHWATER (hal/ms5837's default)
-inline constexpr double kSeaWaterDensity_kg_m3 = 1029.0;   ///< B1 [MSPY] DENSITY_SALTWATER
-inline constexpr double kMs5837Lsb_pa = 10.0;              ///< 0.1 mbar: P in 0.1 mbar units (B1 [MSPY], [BARO])
-inline constexpr double kA50MinAltitude_m = 0.05;          ///< B2 [overview.md]
-inline constexpr double kA50MaxAltitude_m = 50.0;          ///< B2 [overview.md]
+inline constexpr double kFreshWaterDensity_kg_m3 = 997.0;  ///< [MSPY] DENSITY_FRESHWATER (hal/ms5837's default)
+inline constexpr double kSeaWaterDensity_kg_m3 = 1029.0;   ///< [MSPY] DENSITY_SALTWATER
+inline constexpr double kMs5837Lsb_pa = 10.0;              ///< 0.1 mbar: P in 0.1 mbar units ([MSPY], [BARO])
+inline constexpr double kA50MinAltitude_m = 0.05;          ///< [overview.md]
+inline constexpr double kA50MaxAltitude_m = 50.0;          ///< [overview.md]
 inline constexpr double kA50BeamAngle_deg = 22.5;          ///< A50 spec sheet (header comment)
 
 /// Body-to-NED rotation R = Rz(psi) Ry(theta) Rx(phi) of zyx Euler angles [rad].
@@ -130,17 +134,18 @@ class NormalStream {
 struct DepthModelConfig {
   double rate_hz = 50.0;                   ///< conversion slots [Hz]: hal/ms5837 serviced from the 50 Hz loop
   int pressure_per_temperature = 10;       ///< D1 slots per D2 slot (hal/ms5837 default); 0: every slot is D1
-  double noise_pa = 20.0;                  ///< 1 sigma [Pa]: assumption, B1's headline "0.2 mbar" resolution taken as
-                                           ///< 1 sigma (RMS noise per OSR not found, B1/E); OSR 1024 may be noisier
+  double noise_pa = 20.0;                  ///< 1 sigma [Pa]: assumption, DATASHEET.md's headline "0.2 mbar" resolution
+                                           ///< taken as 1 sigma (RMS noise per OSR not found, DATASHEET.md
+                                           ///< "Not confirmed"); OSR 1024 may be noisier
   double quantization_pa = kMs5837Lsb_pa;  ///< reported LSB [Pa]; 0: none
   double latency_s = 0.0;                  ///< sample instant -> available [s]. With hal/ms5837 at 50 Hz the D1 read at
                                            ///< slot k returns the conversion started at slot k-1 (2.56 ms at OSR 1024,
-                                           ///< B1 [MSPY]), ~18.7 ms before the read: set 0.0187 to model it
+                                           ///< [MSPY]), ~18.7 ms before the read: set 0.0187 to model it
   Vec3 offset_m = Vec3::Zero();            ///< sensor position from the vehicle origin, body axes [m]
   double surface_pressure_pa = kStandardAtmosphere_pa;  ///< atmosphere at the surface [Pa]
   double density_kg_m3 = kFreshWaterDensity_kg_m3;      ///< rho [kg/m^3]
   double gravity_m_s2 = kStandardGravity_m_s2;
-  double temperature_c = 15.0;  ///< water temperature [deg C] (assumption), reported to 0.01 deg C (B1 TEMP)
+  double temperature_c = 15.0;  ///< water temperature [deg C] (assumption), reported to 0.01 deg C (TEMP, DATASHEET.md)
   double start_s = 0.0;         ///< time of the first slot [s]
 };
 
@@ -191,8 +196,8 @@ struct DvlModelConfig {
   double search_rate_hz = 2.0;           ///< report rate without bottom lock [Hz] (assumption)
   Vec3 mounting_rpy_rad = Vec3::Zero();  ///< DVL axes relative to body axes, zyx Euler [rad]
   Vec3 lever_arm_m = Vec3::Zero();       ///< DVL origin from the vehicle origin, body axes [m]
-  double latency_s = 0.0;                ///< time of validity -> time of transmission [s]; the [WLJ] example
-                                         ///< report shows 189 ms, its TCP latency typ. 4 ms (B2)
+  double latency_s = 0.0;                ///< time of validity -> time of transmission [s]; the [WLJ-ex] example
+                                         ///< report shows 189 ms, TCP latency typ. 4 ms [WLJ] (hal/dvl/PROTOCOL.md)
   double scale_error = 0.0;              ///< velocity scale error (long-term accuracy +-1.01 % Standard,
                                          ///< +-0.1 % Performance, A50 spec sheet); 0: none
   double beam_angle_rad = kA50BeamAngle_deg * 3.14159265358979323846 / 180.0;
@@ -209,7 +214,7 @@ struct DvlBeam {
   bool valid = false;
 };
 
-/// One velocity-and-transducer report (B2 [WLJ]).
+/// One velocity-and-transducer report (hal/dvl/PROTOCOL.md, [WLJ]).
 struct DvlMeasurement {
   double t_s = 0.0;                   ///< time of validity (centre of the ping) [s]
   double t_tx_s = 0.0;                ///< time of transmission, t_s + latency [s]
@@ -228,7 +233,7 @@ struct DvlMeasurement {
   double dr_std_m = 0.0;
 };
 
-/// The DVL's dead-reckoning report (position_local, B2).
+/// The DVL's dead-reckoning report (position_local, hal/dvl/PROTOCOL.md, [WLJ]).
 struct DvlPositionReport {
   double t_s = 0.0;
   Vec3 position_m = Vec3::Zero();  ///< x, y, z (down) in the reset frame [m]

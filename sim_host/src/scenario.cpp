@@ -171,7 +171,8 @@ void read_sensors(config::TomlReader& r, const toml::table& t, nav::NavSensorSpe
     c.offset_m = vec3_from(r.numbers(*d, pre, "offset_m", 3, zero3, -10.0, 10.0), 1.0);
     c.surface_pressure_pa = r.number(*d, pre, "surface_pressure_pa", c.surface_pressure_pa, 5e4, 2e5);
     c.density_kg_m3 = r.number(*d, pre, "density_kg_m3", c.density_kg_m3, 900.0, 1100.0);
-    c.temperature_c = r.number(*d, pre, "temperature_c", c.temperature_c, -20.0, 85.0);  // B1: -20..+85 deg C
+    // -20..+85 deg C: the sensor's range (hal/ms5837/DATASHEET.md, "Resolution and range").
+    c.temperature_c = r.number(*d, pre, "temperature_c", c.temperature_c, -20.0, 85.0);
   }
   if (const toml::table* v = r.ok() ? r.table(t, "sensors", "dvl", false) : nullptr) {
     const std::string pre = "sensors.dvl";

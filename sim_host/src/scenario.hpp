@@ -29,12 +29,12 @@
 //   enabled = true
 //   rate_hz = 50.0                  # conversion slots [Hz] (hal/ms5837 serviced at 50 Hz)
 //   pressure_per_temperature = 10   # D1 slots per D2 slot (no pressure sample in a D2 slot); 0: none
-//   noise_pa = 20.0                 # 1 sigma [Pa] (assumption: B1's 0.2 mbar headline)
-//   quantization_pa = 10.0          # reported LSB [Pa] (0.1 mbar, B1); 0: none
+//   noise_pa = 20.0                 # 1 sigma [Pa] (assumption: hal/ms5837/DATASHEET.md's 0.2 mbar headline)
+//   quantization_pa = 10.0          # reported LSB [Pa] (0.1 mbar, DATASHEET.md); 0: none
 //   latency_s = 0.0                 # sample instant -> available [s]
 //   offset_m = [0.0, 0.0, 0.0]      # sensor from the vehicle origin, body axes [m]
 //   surface_pressure_pa = 101325.0  # [Pa]
-//   density_kg_m3 = 997.0           # fresh water (B1 [MSPY]); sea water 1029
+//   density_kg_m3 = 997.0           # fresh water (DATASHEET.md [MSPY]); sea water 1029
 //   temperature_c = 15.0
 //   [sensors.dvl]                   # present: enabled unless enabled = false
 //   enabled = true

@@ -171,7 +171,7 @@ if [[ $SUITE == 1 ]]; then
   if [[ $rc != 0 ]]; then
     say "FAIL: README command 2 exited $rc after $t2e s on the fresh root"
     # The failing tests' lines that name a missing program or module (the usual cause here).
-    grep -hoE "No such file or directory: '[^']+'|command not found: [^ ]+|[^ :]+: (command )?not found|No module named '[^']+'|Could NOT find [A-Za-z0-9_]+" \
+    grep -hoE "No such file or directory: '[^']+'|command not found: [^ ]+|[^ :]+: (command )?not found|No module named '[^']+'|Could NOT find [A-Za-z0-9_]+|Could not find [A-Za-z0-9_]+ using the following names: [^ ]+" \
       "$WORK/cmd2.log" | sort | uniq -c | sed 's/^/fresh_machine:   /' || true
     exit 1
   fi

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# Fails when a tracked file names a path outside the repository (an absolute /work/... path,
-# a ../shared/... path) or cites a document by the name of one that is not in the repository:
-# whoever clones the project gets only what it carries (the sourced facts sit beside the code
-# that uses them, e.g. hal/dvl/PROTOCOL.md, hal/mavlink/README.md, tests/vcan/VM.md).
+# Fails when a tracked file names a path outside the repository (the absolute path of the
+# developers' work tree, or a path up into the shared folder beside it) or cites a document
+# by the name of one that is not in the repository: whoever clones the project gets only what
+# it carries (the sourced facts sit beside the code that uses them, e.g. hal/dvl/PROTOCOL.md,
+# hal/mavlink/README.md, tests/vcan/VM.md).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-pattern='/work/|\.\./shared|(^|[^A-Za-z_/.-])(protocols|operator-and-navigation|bluerov2_heavy|vcan-vm|missions-health-acoustic|adaptive-control-of-rovs)\.(md|txt)'
-self=tests/fresh/no_outside_paths.sh
-hits=$(git ls-files -z | grep -zv "^$self\$" | xargs -0 grep -nIE "$pattern" -- 2>/dev/null || true)
+pattern='/wor[k]/|\.\./share[d]|(^|[^A-Za-z_.-])(protocols|operator-and-navigation|bluerov2_heavy|vcan-vm|missions-health-acoustic|adaptive-control-of-rovs)\.(md|txt)'
+# The pattern is written so that this file does not match it: every tracked file is checked.
+hits=$(git ls-files -z | xargs -0 grep -nIE "$pattern" -- 2>/dev/null || true)
 if [[ -n $hits ]]; then
   printf '%s\n' "$hits"
   echo "no_outside_paths: $(printf '%s\n' "$hits" | wc -l) line(s) name a path or document outside the repository" >&2

@@ -37,7 +37,7 @@ std::vector<rov::mru::MruSample> parse(const char* text, std::size_t n) {
 
 TEST(HilMru, ChecksumOfTheProtocolExample) {
   const char body[] = "PSXN,23,-2.82,1.00,235.18,-1.66";
-  EXPECT_EQ(rov::sim::hil::nmea_checksum(body, sizeof body - 1), 0x3D);  // protocols.md 3
+  EXPECT_EQ(rov::sim::hil::nmea_checksum(body, sizeof body - 1), 0x3D);  // hal/mru/PROTOCOL.md, "Example sentence"
 }
 
 TEST(HilMru, SignConventionsThroughTheFirmwareParser) {

@@ -763,7 +763,10 @@ def test_mavproxy(a):
     if not check(rig.wait_ready(), "firmware up, 8 ESCs alive"):
         rig.stop()
         return
-    cmd = [a.python, a.mavproxy, f"--master=udpout:127.0.0.1:{PORT}", "--source-system=255",
+    # -u: MAVProxy writes its console lines with print() and no flush, so into a pipe they come
+    # only when a block fills or a command is typed; unbuffered, each line comes when printed
+    # (a machine whose environment sets PYTHONUNBUFFERED hid this: the fresh-machine check found it).
+    cmd = [a.python, "-u", a.mavproxy, f"--master=udpout:127.0.0.1:{PORT}", "--source-system=255",
            "--default-modules=log,param,arm,mode", "--dialect=ardupilotmega", f"--state-basedir={a.workdir}",
            f"--logfile={os.path.join(a.workdir, 'mav.tlog')}"]
     print("$ " + " ".join(cmd), flush=True)

@@ -31,7 +31,7 @@ die() { printf 'prepare_vm: ERROR: %s\n' "$*" >&2; exit 1; }
 export DEBIAN_FRONTEND=noninteractive
 
 # overlay: the systemd boot (with_vcan.sh --systemd) runs on a tmpfs overlay over the host root.
-# Modules from /work/shared/vcan-vm.md, in load order. Their dependency closure is
+# Modules from tests/vcan/VM.md ("Kernel modules"), in load order. Their dependency closure is
 # recomputed from modules.dep, so a kernel that needs more (or fewer) still works.
 # i2c-dev + i2c-stub: an SMBus adapter with a register-file chip at the Bar30's address 0x76,
 # so the firmware's unchanged MS5837 driver can talk to `rov_sim hil --depth-i2c` (the stub

@@ -28,7 +28,8 @@ constexpr std::uint8_t kCrtlActive = 0x40U;
 constexpr std::uint8_t kErrDlc = 8U;  // CAN_ERR_DLC
 
 /// CAN_RAW_FILTER for message broadcasts of one data type from any node at any priority: data type id
-/// (bits 23..8) and service-not-message bit 7 = 0 must match; extended, not RTR (protocols.md section 1).
+/// (bits 23..8) and service-not-message bit 7 = 0 must match; extended, not RTR (hal/dronecan/PROTOCOL.md,
+/// "CAN identifier"; SOCKETCAN.md, "Receive filters").
 RxFilter message_filter(std::uint16_t data_type_id) {
   RxFilter f;
   f.id = kWireEffFlag | (static_cast<std::uint32_t>(data_type_id) << 8U);
@@ -199,7 +200,7 @@ DroneCanThrusterBus::SendResult DroneCanThrusterBus::send_frames(const dc::CanFr
     return SendResult::kSent;
   }
   if (r == IoResult::kNoBufs || r == IoResult::kWouldBlock) {
-    // protocols.md section 2: count it, skip the cycle, never queue stale setpoints.
+    // SOCKETCAN.md, "Full transmit queue (ENOBUFS)": count it, skip the cycle, never queue stale setpoints.
     if (r == IoResult::kNoBufs) {
       ++counters_.tx.enobufs;
     } else {

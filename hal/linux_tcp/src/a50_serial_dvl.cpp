@@ -15,7 +15,8 @@ rov::dvl::DecoderConfig serial_decoder(rov::dvl::DecoderConfig c) {
 }  // namespace
 
 bool A50SerialDvl::speed_for_baud(std::uint32_t baud, unsigned int* speed) {
-  // The A50's serial rates (B2: 115200 default, configurable from firmware 2.6.1).
+  // The A50's serial rates (hal/dvl/PROTOCOL.md, "Serial protocol": 115200 default, configurable
+  // from firmware 2.6.1).
   static constexpr std::uint32_t kA50Bauds[] = {9600U, 19200U, 38400U, 57600U, 115200U, 230400U, 460800U, 921600U};
   for (const std::uint32_t b : kA50Bauds) {
     if (b == baud) return rov::hal::linux_serial::tty_speed_for_baud(baud, speed);

@@ -2,7 +2,7 @@
 //
 // Source of the table: ArduPilot libraries/AP_Motors/AP_Motors6DOF.cpp, SUB_FRAME_VECTORED_6DOF
 // (commit 0fd5fbf258e877389665051b1f7c7531ac1db76a), as transcribed in
-// shared/vehicles/bluerov2_heavy.md section 5.4 ([AS]); motor n's factors
+// sim_host/vehicles/BLUEROV2_HEAVY.md ("the sheet") section 5.4 ([AS]); motor n's factors
 // (roll, pitch, yaw, throttle, forward, lateral) say how its output enters each demand.
 //
 // Frames. Ours: body x forward, y starboard, z down (NED-type); the column of thruster i for a

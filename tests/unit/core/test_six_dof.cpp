@@ -154,7 +154,7 @@ TEST(VehicleModel, RestoringForcesOfAHeavyVehicleAtRest) {
   EXPECT_GT(g(3), 0.0) << "g enters as +g on the left: a positive g_K opposes positive roll";
 }
 
-// BlueROV2 Heavy thruster layout, shared/vehicles/bluerov2_heavy.md 5.2 (beta_3 = 3 pi / 2).
+// BlueROV2 Heavy thruster layout, sim_host/vehicles/BLUEROV2_HEAVY.md 5.2 (beta_3 = 3 pi / 2).
 Alloc::ConfigMatrix heavy_b() {
   const double s = std::sqrt(0.5);
   const double pos[8][3] = {{0.156, 0.111, 0.085},   {0.156, -0.111, 0.085}, {-0.156, 0.111, 0.085},
@@ -172,7 +172,7 @@ Alloc::ConfigMatrix heavy_b() {
 
 TEST(Allocation, HeavyMatrixMatchesTheVehicleSheet) {
   const auto b = heavy_b();
-  // Spot checks against the table in bluerov2_heavy.md 5.3.
+  // Spot checks against the table in BLUEROV2_HEAVY.md 5.3.
   EXPECT_NEAR(b(3, 0), 0.0601, 1e-4);
   EXPECT_NEAR(b(4, 0), 0.0601, 1e-4);
   EXPECT_NEAR(b(5, 0), -0.1888, 1e-4);

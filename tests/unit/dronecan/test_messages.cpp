@@ -1,4 +1,4 @@
-// Message encoders and decoders against protocols.md and the dronecan Python package.
+// Message encoders and decoders against hal/dronecan/PROTOCOL.md and the dronecan Python package.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -33,7 +33,7 @@ std::uint32_t bits_of(float f) {
 TEST(DroneCanId, ComposeMatchesProtocolsMdVector) {
   std::uint32_t id = 0;
   ASSERT_EQ(compose_message_id({7, 1030, 10}, id), IdError::kOk);
-  EXPECT_EQ(id, 0x0704060AU);  // protocols.md: priority 7, RawCommand, node 10
+  EXPECT_EQ(id, 0x0704060AU);  // hal/dronecan/PROTOCOL.md: priority 7, RawCommand, node 10
 }
 
 TEST(DroneCanId, ParseFields) {

@@ -1,5 +1,5 @@
 # Water Linked DVL A50 protocol code (hal/dvl): framer, CRC-8 and serial sentences, JSON
-# reports, validation, mounting rotation, time mapping, decoder (operator-and-navigation.md B2).
+# reports, validation, mounting rotation, time mapping, decoder (hal/dvl/PROTOCOL.md).
 if(NOT TARGET rov_dvl)
   return()
 endif()

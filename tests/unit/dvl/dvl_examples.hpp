@@ -1,7 +1,7 @@
-// A50 messages for the tests, written from the field tables of operator-and-navigation.md
-// B2 ([WLJ] dvl-json-protocol.md, [WLS] dvl-serial-protocol.md): JSON velocity reports
+// A50 messages for the tests, written from the field tables of hal/dvl/PROTOCOL.md ([WLJ]
+// dvl-json-protocol.md, [WLS] dvl-serial-protocol.md): JSON velocity reports
 // (valid, and velocity_valid false with the zeros / altitude -1 the DVL sends then), a
-// position_local report, a command response, and the five serial sentences of B2 whose
+// position_local report, a command response, and the five serial sentences of its "Golden sentences" whose
 // checksums were checked against the stated CRC-8 (0x50, 0x9c, 0xde, 0xd2, 0x6e).
 // Test code: std::string is fine here.
 #pragma once

@@ -1,5 +1,5 @@
 // JSON report parser and value validation, against messages written from the field table
-// of operator-and-navigation.md B2 ([WLJ]).
+// of hal/dvl/PROTOCOL.md, "Velocity-and-transducer report" and "Dead-reckoning report" ([WLJ]).
 #include <gtest/gtest.h>
 
 #include <cmath>

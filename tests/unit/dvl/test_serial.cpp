@@ -1,4 +1,5 @@
-// CRC-8, number parsing and the wrz/wrp/wru/wrx sentences of operator-and-navigation.md B2.
+// CRC-8, number parsing and the wrz/wrp/wru/wrx sentences of hal/dvl/PROTOCOL.md, "Serial
+// protocol" ("B2" in the test names: its "Golden sentences").
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -50,8 +50,8 @@ class FakeBus final : public rov::hal::ThrusterOutput, public rov::hal::EscMonit
   int writes = 0;
   std::array<rov::hal::EscTelemetry, 8> escs{};
   /// Each report carries the rpm of the last command (rpm linear in the command beyond the
-  /// T200's deadband, 3900 rpm at full: bluerov2_heavy.md 5.6 c), as an ESC that follows; a
-  /// bit set here: that ESC keeps the rpm the test put in `escs` (stuck).
+  /// T200's deadband, 3900 rpm at full: sim_host/vehicles/BLUEROV2_HEAVY.md 5.6 c), as an ESC
+  /// that follows; a bit set here: that ESC keeps the rpm the test put in `escs` (stuck).
   std::uint32_t stuck_mask = 0;
   rov::hal::Status write(const rov::hal::ThrusterSetpoints& sp) override {
     last = sp;

@@ -108,9 +108,9 @@ TEST(EscFollow, ViolationsThatDoNotPersistNeverTrip) {
 
 TEST(EscFollow, AHealthyLaggingNoisyEscNeverTripsOnRandomSteps) {
   // An ESC that follows with a first-order rpm lag of 0.05 s (about twice the T200's mean
-  // delay, bluerov2_heavy.md 5.7), reports at 20 Hz (held between reports), runs 3 % slow
-  // (the simulator's 3800 rpm against the monitor's 3900) with 30 rpm noise, commanded a
-  // new random value every 0.3 s over 10 minutes of 50 Hz cycles.
+  // delay, sim_host/vehicles/BLUEROV2_HEAVY.md 5.7), reports at 20 Hz (held between reports),
+  // runs 3 % slow (the simulator's 3800 rpm against the monitor's 3900) with 30 rpm noise,
+  // commanded a new random value every 0.3 s over 10 minutes of 50 Hz cycles.
   EscFollowMonitor m = make();
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> cmd(-1.0, 1.0);

@@ -849,7 +849,7 @@ TEST(StatusTexts, LinkFailsafeTextsFit) {
 
 // --- SERVO_OUTPUT_RAW: thrust -> PWM on the T200 curve ------------------------------------
 //
-// Reference data: shared/vehicles/bluerov2_heavy.md, section 5.6 "T200 static thrust curve":
+// Reference data: sim_host/vehicles/BLUEROV2_HEAVY.md, section 5.6 "T200 static thrust curve":
 //  - table (b), Blue Robotics bench data fitted by [T200-fit], row 16 V: deadband 1472-1528 us,
 //    max forward 51.4 N, max reverse -39.9 N (the curve of sim_host/vehicles/bluerov2_heavy.toml);
 //  - (c), the [MG] thrust-vs-rpm map: rpm = 3659.9 u + 345.21 (u > 0.075),

@@ -3,7 +3,7 @@
 
 Every sentence is rendered and checksummed by pynmea2 (ProprietarySentence.render) and
 parsed back by pynmea2.parse(check=True); the expected sample is computed from pynmea2's
-parsed values, the documented ranges (protocols.md section 3) and the documented sample
+parsed values, the documented ranges (hal/mru/PROTOCOL.md, "Value ranges") and the documented sample
 rules of SerialMru (serial_mru.hpp), independently of the C++ code.
 
 Protocol with the test (lock step, one telegram set at a time):

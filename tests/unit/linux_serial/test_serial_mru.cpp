@@ -150,7 +150,7 @@ TEST(SerialMruPsxn, ProtocolsExampleMapsToMotionSample) {
   Link l;
   ASSERT_TRUE(l.start(test::default_config(Protocol::kNmea)));
   const std::string s23 = nmea("PSXN,23,-2.82,1.00,235.18,-1.66");
-  EXPECT_EQ(s23, "$PSXN,23,-2.82,1.00,235.18,-1.66*3D\r\n");  // protocols.md's example
+  EXPECT_EQ(s23, "$PSXN,23,-2.82,1.00,235.18,-1.66*3D\r\n");  // hal/mru/PROTOCOL.md's example
   MotionSample s = sentinel();
   EXPECT_EQ(l.mru->read(s), Status::kNoData);
   EXPECT_TRUE(untouched(s));

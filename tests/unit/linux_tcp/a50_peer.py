@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """An independent A50 JSON server for test_a50_python_peer.cpp.
 
-Plays the Water Linked DVL A50's TCP server (operator-and-navigation.md B2, [WLJ]): listens
+Plays the Water Linked DVL A50's TCP server (hal/dvl/PROTOCOL.md, "Network", [WLJ]): listens
 on 127.0.0.1 (ephemeral port, printed as "PORT <n>"), accepts one client and writes reports
 with Python's own json and socket modules, one per line ending "\\r\\n", each in random
 pieces. Lock step with the C++ test over stdin/stdout: before sending message k the script

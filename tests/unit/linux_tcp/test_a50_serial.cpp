@@ -1,5 +1,5 @@
 // A50SerialDvl over a real pseudo-terminal (hal/linux_serial's PtyPair plays the DVL):
-// the sentences of operator-and-navigation.md B2, a bad checksum, a hang-up and reopen on
+// the sentences of hal/dvl/PROTOCOL.md ("Golden sentences"), a bad checksum, a hang-up and reopen on
 // the same symlink after the back-off, the receive timeout. Synthetic loop clock.
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -16,7 +16,7 @@ using rov::mavlink::Message;
 using rov::mavlink::MsgKind;
 using rov::mavlink::Receiver;
 
-// Golden packets of the shared doc (A2), pymavlink 2.4.49, seq 0.
+// Golden packets of hal/mavlink/README.md ("Golden packets"), pymavlink 2.4.49, seq 0.
 const char* kGcsHeartbeat = "fd 09 00 00 00 ff be 00 00 00 00 00 00 00 06 08 00 00 03 5c 2b";
 const char* kVehicleHeartbeat = "fd 09 00 00 00 01 01 00 00 00 13 00 00 00 0c 03 51 03 03 7b 0d";
 const char* kManualNeutral = "fd 0b 00 00 00 ff be 45 00 00 00 00 00 00 f4 01 00 00 00 00 01 a5 b3";

@@ -1,4 +1,4 @@
-# MRU telegram parsers: $PSXN (NMEA) and EM Attitude 3000, see protocols.md section 3.
+# MRU telegram parsers: $PSXN (NMEA) and EM Attitude 3000, see hal/mru/PROTOCOL.md.
 rov_add_gtest(test_mru LABEL unit
   SOURCES test_decimal.cpp test_psxn.cpp test_psxn_vectors.cpp test_em3000.cpp test_yaw_rate.cpp test_freeze_monitor.cpp
           test_mru_no_alloc.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp

@@ -1,4 +1,4 @@
-// Binary EM Attitude 3000 telegram (protocols.md section 3): decoding, units and signs,
+// Binary EM Attitude 3000 telegram (hal/mru/PROTOCOL.md): decoding, units and signs,
 // status byte, ranges, synchronisation and resynchronisation.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ using test::deg;
 using test::em3000;
 using test::push_all;
 
-// protocols.md section 3, "Example (derived)".
+// hal/mru/PROTOCOL.md, "Example telegram (derived)".
 const std::vector<std::uint8_t> kExample = {0x90, 0x90, 0x7B, 0x00, 0xD3, 0xFF, 0x0C, 0x00, 0x39, 0x30};
 
 std::vector<std::uint8_t> repeat(const std::vector<std::uint8_t>& t, int n) {

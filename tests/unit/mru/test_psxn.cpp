@@ -1,4 +1,4 @@
-// $PSXN,20/23/24 parsing (protocols.md section 3): framing, checksum, fields, ranges,
+// $PSXN,20/23/24 parsing (hal/mru/PROTOCOL.md): framing, checksum, fields, ranges,
 // quality flags, units and sign conventions, and byte-stream robustness.
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@ using test::expected_yaw;
 using test::push_all;
 using test::with_checksum;
 
-constexpr const char* kExample = "$PSXN,23,-2.82,1.00,235.18,-1.66*3D";  // protocols.md section 3
+constexpr const char* kExample = "$PSXN,23,-2.82,1.00,235.18,-1.66*3D";  // hal/mru/PROTOCOL.md, "Example sentence"
 constexpr std::uint8_t kAttitudeMask = 0x0F;
 constexpr std::uint8_t kRateMask = 0xF0;
 

@@ -1,5 +1,5 @@
 // A simulated MS5837-30BA for the tests: answers the PROM, runs conversions on the test's
-// clock, and behaves as the datasheet says on misuse ([DS] REV C2 p.9, B1):
+// clock, and behaves as the datasheet says on misuse ([DS] REV C2 p.9, hal/ms5837/DATASHEET.md):
 //  - an ADC read before the conversion time has passed returns 0 and corrupts that
 //    conversion (counted: early_reads);
 //  - an ADC read with no finished conversion (never started, or read already) returns 0;

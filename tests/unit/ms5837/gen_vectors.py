@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Expected values for the MS5837-30BA tests, from an independent implementation.
 
-Written from the formulas in /work/shared/operator-and-navigation.md B1 (the datasheet's [DS]
+Written from the formulas in hal/ms5837/DATASHEET.md (the datasheet's [DS]
 first- and second-order compensation of the 30BA and its CRC-4), not from the C++ code:
 
   - CRC-4: polynomial long division over Python integers, CRC = W(x) * x^12 mod (x^4 + x + 1),
@@ -9,7 +9,7 @@ first- and second-order compensation of the 30BA and its CRC-4), not from the C+
     of the datasheet's 16-bit-register routine (7 words + a zero word, feedback 0x3000).
   - Compensation: Python's unbounded integers, so nothing can overflow, and `//` (floor
     division), which is what the datasheet's worked example uses (TEMP 1981, not the 1982 of
-    C truncation; B1).
+    C truncation; DATASHEET.md, "Compensation (30BA)").
 
 Usage:
   gen_vectors.py                 print the generated C++ block
@@ -79,7 +79,7 @@ def compensate(c, d1, d2):
     return [dT, temp, off, sens, p1, ti, offi, sensi, temp2, p2]
 
 
-# Datasheet PROM (REV C2 p.11, B1) with C0 = product version 0x1A << 5 (REV C2 p.9) and the
+# Datasheet PROM (REV C2 p.11, DATASHEET.md "Golden vectors") with C0 = product version 0x1A << 5 (REV C2 p.9) and the
 # CRC nibble computed here: the datasheet gives no C0.
 DATASHEET = with_crc([0x1A << 5, 34982, 36352, 20328, 22354, 26646, 26146])
 # A second, arbitrary PROM (values made up, within 16 bits) and edge PROMs.
@@ -135,7 +135,7 @@ def self_check():
         assert crc4_poly(w) == crc4_register(w)
     c = [0, 34982, 36352, 20328, 22354, 26646, 26146]
     r = compensate(c, 4958179, 6815414)
-    assert r[0] == -5962 and r[1] == 1981 and r[3] == 1145816755 and r[9] == 39998, r  # B1 / [DS]
+    assert r[0] == -5962 and r[1] == 1981 and r[3] == 1145816755 and r[9] == 39998, r  # DATASHEET.md / [DS]
 
 
 def main(argv):

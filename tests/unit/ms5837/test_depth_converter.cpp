@@ -1,6 +1,6 @@
 // Pressure -> depth, surface calibration and the plausibility gate (depth_converter.hpp).
 // Expected values by hand: rho g = 997 * 9.80665 = 9777.23005 Pa/m (fresh water) and
-// 1029 * 9.80665 = 10091.04285 Pa/m (sea water), B1 [MSPY].
+// 1029 * 9.80665 = 10091.04285 Pa/m (sea water), hal/ms5837/DATASHEET.md "Pressure to depth", [MSPY].
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -58,15 +58,16 @@ Prom make_prom(const std::uint16_t (&w)[7]) {
   return p;
 }
 
-// The datasheet's worked example (REV C2 p.11, B1): C1..C6 = 34982, 36352, 20328, 22354,
-// 26646, 26146; D1 = 4958179, D2 = 6815414 -> dT = -5962, TEMP = 1981, SENS = 1145816755,
-// P = 39998 (3999.8 mbar). These numbers are typed from the datasheet, not generated.
+// The datasheet's worked example (REV C2 p.11, hal/ms5837/DATASHEET.md "Golden vectors"):
+// C1..C6 = 34982, 36352, 20328, 22354, 26646, 26146; D1 = 4958179, D2 = 6815414 -> dT = -5962,
+// TEMP = 1981, SENS = 1145816755, P = 39998 (3999.8 mbar). These numbers are typed from the
+// datasheet, not generated.
 TEST(Ms5837Compensation, DatasheetVector) {
   Prom p;
   p.words = {0, 34982, 36352, 20328, 22354, 26646, 26146};
   const Compensation c = compensate_30ba(p, 4958179U, 6815414U);
   EXPECT_EQ(c.dT, -5962);
-  EXPECT_EQ(c.temp, 1981);  // floor division; C truncation would give 1982 (B1)
+  EXPECT_EQ(c.temp, 1981);  // floor division; C truncation would give 1982 (DATASHEET.md)
   EXPECT_EQ(c.sens, 1145816755);
   EXPECT_EQ(c.p1, 39998);
   // Second order (TEMP < 2000 branch): Ti = 3 * 5962^2 / 2^33 = 0.0124 -> 0, the datasheet's P stays.
@@ -148,7 +149,7 @@ TEST(Ms5837Compensation, FloorDivPow2) {
   EXPECT_EQ(floor_div_pow2(-155882452, 23), -19);  // dT * C6 of the datasheet example
 }
 
-// Command bytes and conversion waits (B1: [DS] p.9, [MSPY] 2.5 us * OSR).
+// Command bytes and conversion waits (DATASHEET.md, "I2C interface and commands": [DS] p.9, [MSPY] 2.5 us * OSR).
 TEST(Ms5837Commands, OsrCommandsAndTimes) {
   EXPECT_EQ(cmd_convert_d1(Osr::k256), 0x40);
   EXPECT_EQ(cmd_convert_d1(Osr::k1024), 0x44);

@@ -8,8 +8,9 @@ Runs the probe (tests/unit/sim/dvl_server_probe.cpp: the endpoint in real time o
 a scripted motion, dvl_lost_lock in [0.8, 1.3) s and dvl_disconnect in [1.8, 2.4) s), connects
 as a DVL client would, reconnects after the server drops it, and checks:
   - every line ends in CR LF and is one JSON object; velocity reports carry exactly the fields
-    of operator-and-navigation.md B2 (+ tracking_mode) with the right JSON types, 4 transducers
-    with ids 0..3, a 3x3 covariance, format json_v3.3; position_local reports likewise;
+    of hal/dvl/PROTOCOL.md ("the B2 fields" in the check messages; + tracking_mode) with the
+    right JSON types, 4 transducers with ids 0..3, a 3x3 covariance, format json_v3.3;
+    position_local reports likewise;
   - the values equal the model's (the probe's own %.17g record of each report) and agree with
     the geometry recomputed here from the state: DVL-head velocity R_bd^T (v + w x r) within
     6 sigma of the noise, altitude and beam ranges over the flat seabed, covariance

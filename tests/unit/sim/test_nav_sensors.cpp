@@ -63,7 +63,7 @@ TEST(DepthModel, HydrostaticPressureQuantisedAndDepthBack) {
   ASSERT_TRUE(m.sample(pose(2.0), s));
   // rho g = 997 * 9.80665 = 9777.23005 Pa/m; p = 101325 + 2 * 9777.23005 = 120879.4601 Pa
   EXPECT_NEAR(s.true_pressure_pa, 120879.4601, 1e-9);
-  EXPECT_DOUBLE_EQ(s.pressure_pa, 120880.0);  // 0.1 mbar LSB (B1)
+  EXPECT_DOUBLE_EQ(s.pressure_pa, 120880.0);  // 0.1 mbar LSB (hal/ms5837/DATASHEET.md)
   EXPECT_NEAR(s.depth_m, 19555.0 / 9777.23005, 1e-12);
   EXPECT_DOUBLE_EQ(s.true_depth_m, 2.0);
   EXPECT_DOUBLE_EQ(s.temperature_c, 15.0);

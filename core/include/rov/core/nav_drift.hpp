@@ -33,12 +33,13 @@
 // This is the filter's own statement of its error; with a real vehicle that accelerates
 // less than q assumes, the true random walk is closer to sigma_v sqrt(T_dr / f).
 //
-// Numbers for the Water Linked A50 (operator-and-navigation.md B2, [WLJ]): rate 2-15 Hz
-// with altitude. The covariance in Water Linked's example report (tank, 0.49 m altitude,
-// almost at rest) has diagonal 2.4e-8, 1.5e-8, 1.6e-9 (m/s)^2 and fom 1.6e-4 m/s; the docs
-// give no accuracy figure for a moving vehicle (operator-and-navigation.md E). Assumed here
-// (not from a datasheet): sigma_v = 0.01 m/s per axis in operation, plus the filter's floor
-// 0.005 m/s in quadrature (sigma_v = 0.0112 m/s), q = 0.02 m^2/s^3 (the default):
+// Numbers for the Water Linked A50 (hal/dvl/PROTOCOL.md, "Velocity-and-transducer report",
+// [WLJ]): rate 2-15 Hz with altitude. The covariance in Water Linked's example report (tank,
+// 0.49 m altitude, almost at rest; hal/dvl/PROTOCOL.md, "Example report") has diagonal 2.4e-8,
+// 1.5e-8, 1.6e-9 (m/s)^2 and fom 1.6e-4 m/s; the docs give no accuracy figure for a moving
+// vehicle (hal/dvl/PROTOCOL.md, "Not confirmed"; NAVIGATION.md, "Sensor figures the filter
+// uses"). Assumed here (not from a datasheet): sigma_v = 0.01 m/s per axis in operation,
+// plus the filter's floor 0.005 m/s in quadrature (sigma_v = 0.0112 m/s), q = 0.02 m^2/s^3 (the default):
 //   f = 2 Hz:  D = 6.25e-5 + 4.17e-4 = 4.79e-4 m^2/s: sigma_p = 0.17 m after 60 s, 0.54 m after 600 s
 //   f = 5 Hz:  D = 2.50e-5 + 6.67e-5 = 9.17e-5 m^2/s: sigma_p = 0.074 m after 60 s, 0.23 m after 600 s
 //   f = 15 Hz: D = 8.33e-6 + 7.41e-6 = 1.57e-5 m^2/s: sigma_p = 0.031 m after 60 s, 0.097 m after 600 s

@@ -16,18 +16,20 @@
 // Measurements (all linear; the update is in Joseph form, P = (I-KH) P (I-KH)^T + K R K^T,
 // then symmetrised, so P stays symmetric PSD)
 //   1. depth z: H = e_z, R = depth_std^2 (Bar30 resolution 0.2 mbar ~ 2 mm, 0.1 mbar LSB ~
-//      1 mm of sea water, operator-and-navigation.md B1 [DS]; the default 0.01 m leaves
-//      room for waves and density error). Plausibility window [depth_min, depth_max].
+//      1 mm of sea water, hal/ms5837/DATASHEET.md, "Resolution and range", [DS]; the default
+//      0.01 m leaves room for waves and density error). Plausibility window [depth_min, depth_max].
 //   2. DVL: the report is the velocity of the DVL head in body axes, v_dvl = v_b + omega x r
 //      (r the lever arm from the vehicle origin to the DVL, body axes [m]). The filter forms
 //        v_b = v_dvl - omega x r,   v_n = R(phi, theta, psi) v_b,   C_n = R C R^T + floor^2 I
 //      with R = Rz(psi) Ry(theta) Rx(phi) (zyx, Fossen; as kinematics.hpp) and fuses v_n with
 //      H = [0 I]. ArduSub/EKF3 fuses the DVL as a body-frame velocity observation
-//      (operator-and-navigation.md B3); with attitude an input, h(x) = R^T v_n is linear and
-//      fusing (v_b, C) in body axes is the same update as fusing (R v_b, R C R^T) in NED.
+//      (NAVIGATION.md, "ArduSub and BlueOS", [VO]); with attitude an input, h(x) = R^T v_n is
+//      linear and fusing (v_b, C) in body axes is the same update as fusing (R v_b, R C R^T) in
+//      NED.
 //      The omega and lever-arm noise is not propagated (covered by the floor). Reports with
 //      valid == false, non-finite values, a covariance that is not PSD or a speed above
-//      dvl_max_speed (A50: 3.75 m/s, [WLJ]/overview.md) are rejected as bad input.
+//      dvl_max_speed (A50: 3.75 m/s, [overview.md], hal/dvl/PROTOCOL.md "Device") are rejected as
+//      bad input.
 //   3. heave rate (optional): NED w from the MRU, H = e_vz, R = heave_rate_std^2.
 //
 // Time stamps and latency
@@ -159,7 +161,7 @@ class NavFilter {
     S v0_std_xy_m_s = S(0.5);  ///< horizontal velocity std after reset [m/s]
     S v0_std_z_m_s = S(0.5);   ///< vertical velocity std after reset [m/s]
 
-    S depth_std_m = S(0.01);         ///< depth measurement std [m] (B1: resolution ~2 mm)
+    S depth_std_m = S(0.01);         ///< depth measurement std [m] (hal/ms5837/DATASHEET.md: resolution ~2 mm)
     S depth_min_m = S(-10);          ///< a depth outside [min, max] is implausible [m]
     S depth_max_m = S(1000);         ///< [m]
     bool z_from_first_depth = true;  ///< the first depth after reset sets z instead of updating it

@@ -20,7 +20,7 @@ struct NavAttitude {
   Eigen::Matrix<S, 3, 1> omega_rad_s = Eigen::Matrix<S, 3, 1>::Zero();
 };
 
-/// Depth from pressure (Bar30, operator-and-navigation.md B1): z positive down [m].
+/// Depth from pressure (Bar30, hal/ms5837/DATASHEET.md, "Pressure to depth"): z positive down [m].
 template <typename S>
 struct NavDepthMeasurement {
   std::int64_t stamp_ns = 0;  ///< when the pressure conversion completed [ns]
@@ -28,7 +28,8 @@ struct NavDepthMeasurement {
 };
 
 /// One DVL bottom-track report in body axes (mounting rotation applied, lever arm not
-/// removed), e.g. the Water Linked A50 `velocity` report (operator-and-navigation.md B2, [WLJ]).
+/// removed), e.g. the Water Linked A50 `velocity` report (hal/dvl/PROTOCOL.md, "Velocity-and-transducer
+/// report", [WLJ]).
 template <typename S>
 struct NavDvlMeasurement {
   std::int64_t stamp_ns = 0;  ///< time of validity (centre of the ping) [ns]

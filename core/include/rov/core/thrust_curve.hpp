@@ -5,11 +5,11 @@
 // Model: a deadband |u| <= u_db gives no thrust; beyond it thrust grows with the square of
 // the command's distance from the deadband edge (rpm roughly linear in the command beyond
 // the deadband and thrust roughly quadratic in rpm, the structure of the [MG] T200 model in
-// shared/vehicles/bluerov2_heavy.md 5.6 c), reaching the forward maximum at u = 1 and the
+// sim_host/vehicles/BLUEROV2_HEAVY.md 5.6 c), reaching the forward maximum at u = 1 and the
 // reverse maximum at u = -1:
 //   F(u) =  F_fwd ((u - u_db) / (1 - u_db))^2   for u >  u_db
 //   F(u) = -F_rev ((-u - u_db) / (1 - u_db))^2  for u < -u_db
-// Defaults (bluerov2_heavy.md 5.6 b, Blue Robotics bench data at 16 V as fitted by
+// Defaults (BLUEROV2_HEAVY.md 5.6 b, Blue Robotics bench data at 16 V as fitted by
 // [T200-fit]): deadband 1472-1528 us (u_db = 28/400 = 0.07), F_fwd = 51.4 N, F_rev = 39.9 N.
 #pragma once
 

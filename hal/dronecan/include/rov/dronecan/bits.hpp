@@ -1,6 +1,6 @@
 // DSDL (UAVCAN v0) bit packing, CRC-16/CCITT-FALSE and IEEE half-precision floats.
 //
-// Bit packing (protocols.md section 1, "Bit packing"; UAVCAN v0 DSDL spec): a scalar of n bits is
+// Bit packing (hal/dronecan/PROTOCOL.md, "Bit packing"; UAVCAN v0 DSDL spec): a scalar of n bits is
 // split into little-endian bytes; when n is not a multiple of 8 the last (most significant) partial
 // byte is shifted left so that its n % 8 bits sit at the top of that byte; the bytes' bits are then
 // appended to the stream most-significant-bit first. Equivalently: for each little-endian byte of
@@ -73,7 +73,7 @@ inline constexpr std::uint16_t kCrcInitial = 0xFFFFU;
 std::uint16_t crc16_add(std::uint16_t crc, const std::uint8_t* data, std::size_t len);
 
 /// The transfer-CRC seed of a data type: the CRC (from 0xFFFF) of the 8 bytes of its 64-bit
-/// data type signature, least significant byte first (protocols.md section 1, "Tail byte").
+/// data type signature, least significant byte first (PROTOCOL.md, "Transfer CRC").
 std::uint16_t crc16_signature_seed(std::uint64_t data_type_signature);
 
 // ---- IEEE 754 binary16. ----

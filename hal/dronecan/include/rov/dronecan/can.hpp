@@ -1,6 +1,6 @@
 // CAN frame and 29-bit identifier of a DroneCAN (UAVCAN v0) message broadcast.
 //
-// Identifier layout (protocols.md section 1, "CAN identifier of a broadcast message"):
+// Identifier layout (hal/dronecan/PROTOCOL.md, "CAN identifier"):
 //   bits 28..24  priority, 0 = highest, 31 = lowest
 //   bits 23..8   data type id (16 bits)
 //   bit  7       service-not-message, 0 for a message
@@ -55,7 +55,7 @@ IdError compose_message_id(const MessageId& id, std::uint32_t& out);
 /// identifiers wider than 29 bits are rejected; on error `out` is untouched.
 IdError parse_message_id(std::uint32_t can_id, MessageId& out);
 
-// ---- Tail byte (protocols.md section 1, "Tail byte"): last data byte of every frame. ----
+// ---- Tail byte (PROTOCOL.md, "Tail byte"): last data byte of every frame. ----
 
 inline constexpr std::uint8_t kTailStartOfTransfer = 0x80U;  ///< bit 7
 inline constexpr std::uint8_t kTailEndOfTransfer = 0x40U;    ///< bit 6

@@ -1,5 +1,5 @@
 // Umbrella header of the DroneCAN (UAVCAN v0) codec: pure, allocation-free, exception-free.
-// See protocols.md section 1 for the wire format this implements.
+// See hal/dronecan/PROTOCOL.md for the wire format this implements.
 #pragma once
 
 #include "rov/dronecan/bits.hpp"

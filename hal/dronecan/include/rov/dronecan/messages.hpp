@@ -1,4 +1,4 @@
-// The DroneCAN messages the thruster bus uses (protocols.md section 1, "Messages"; DSDL files
+// The DroneCAN messages the thruster bus uses (hal/dronecan/PROTOCOL.md, "Messages"; DSDL files
 // uavcan/equipment/esc/1030.RawCommand.uavcan, 1034.Status.uavcan, uavcan/protocol/341.NodeStatus.uavcan).
 // All encoders follow the DSDL "saturated" cast mode (the default of every field here): an
 // out-of-range value is clamped to the nearest representable one.

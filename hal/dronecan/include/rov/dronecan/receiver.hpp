@@ -1,4 +1,5 @@
-// Reassembly of incoming DroneCAN message transfers (protocols.md section 1, "Tail byte").
+// Reassembly of incoming DroneCAN message transfers (hal/dronecan/PROTOCOL.md, "Tail byte",
+// "Single-frame transfers", "Multi-frame transfers", "Transfer CRC").
 //
 // Frames are grouped into sessions keyed by (data type id, source node id). A single-frame transfer
 // (start and end set) completes at once. A multi-frame transfer opens a session on its start frame

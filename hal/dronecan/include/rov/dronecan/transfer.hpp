@@ -1,4 +1,5 @@
-// Splitting a serialized message into CAN frames (protocols.md section 1, "Tail byte"):
+// Splitting a serialized message into CAN frames (hal/dronecan/PROTOCOL.md, "Tail byte",
+// "Single-frame transfers", "Multi-frame transfers", "Transfer CRC"):
 // - payload <= 7 bytes: one frame, payload then tail 0xC0 | transfer_id, no CRC;
 // - otherwise: transfer CRC = CRC-16/CCITT-FALSE seeded with the data type signature (see
 //   crc16_signature_seed) over the payload, little-endian in front of the payload; the stream is cut

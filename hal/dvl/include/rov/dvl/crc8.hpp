@@ -1,6 +1,6 @@
 // CRC-8 of the A50 serial protocol: polynomial 0x07, initial value 0x00, no reflection,
 // no final XOR (check value 0xF4 for "123456789"), computed over the sentence from the
-// leading 'w' up to, not including, the '*' (operator-and-navigation.md B2, [WLS]).
+// leading 'w' up to, not including, the '*' (PROTOCOL.md, "CRC-8", [WLS]).
 #pragma once
 
 #include <cstddef>

@@ -8,8 +8,9 @@
 //
 // Velocity sample (rov/hal/nav_sensors.hpp): v and covariance rotated by the mounting
 // (mounting.hpp; no lever arm); fom; altitude when valid, -1 otherwise (velocity_valid
-// covers the altitude, B2); status; valid = velocity_valid; stamp = time_of_validity
-// mapped onto the loop clock with time_of_transmission (time_mapper.hpp).
+// covers the altitude, PROTOCOL.md "Velocity-and-transducer report"); status; valid =
+// velocity_valid; stamp = time_of_validity mapped onto the loop clock with
+// time_of_transmission (time_mapper.hpp).
 // Position sample: x, y, z and std as sent (the DVL's reset frame), roll/pitch/yaw in
 // rad, ok = status 0, stamp = ts mapped by a second TimeMapper (no send stamp: the
 // minimum of receive - ts).

@@ -1,5 +1,5 @@
 // Parser of one A50 JSON line (TCP port 16171, one message per line;
-// operator-and-navigation.md B2, [WLJ]).
+// PROTOCOL.md, "Network" and "TCP JSON protocol", [WLJ]).
 //
 // Library: RapidJSON 1.1.0 (Debian 12 rapidjson-dev), its SAX Reader with in-situ parsing
 // of the line buffer: strings are decoded in place, numbers are converted on the fly and

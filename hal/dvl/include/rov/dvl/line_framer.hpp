@@ -1,7 +1,7 @@
 // Bytes in, complete text lines out, over a fixed buffer the caller owns.
 //
 // A line ends at '\n' or '\r' (the A50 ends JSON lines with "\r\n" [WLPY] and serial
-// sentences with "\n", "\r\n" or "\r" [WLS], operator-and-navigation.md B2); the
+// sentences with "\n", "\r\n" or "\r" [WLS]; PROTOCOL.md, "Network", "Serial protocol"); the
 // terminator is not part of the line and empty lines are skipped. A completed line is
 // NUL-terminated in the buffer and may be modified in place (the JSON parser does) until the
 // next push().

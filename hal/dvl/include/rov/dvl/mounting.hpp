@@ -6,7 +6,7 @@
 // Yaw is the A50's own `mounting_rotation_offset` convention: a rotation about the DVL's z
 // (down), positive clockwise seen from above, i.e. yaw 90 means the DVL's x points to
 // starboard, so a DVL-frame (1, 0, 0) is the body-frame (0, 1, 0)
-// (operator-and-navigation.md B2 [axes.md]: the offset defines the vehicle frame).
+// (PROTOCOL.md, "Axes and mounting", [axes.md]: the offset defines the vehicle frame).
 // If the A50 itself is configured with a non-zero mounting_rotation_offset its reports are
 // already in the vehicle frame: then the yaw here must be 0 (do not rotate twice).
 //

@@ -1,6 +1,6 @@
 // Locale-independent number parsing for the comma-separated fields of the A50 serial
 // protocol, which uses exponents ("1e-07", "1e+09" in the wrz example of
-// operator-and-navigation.md B2). strtod is not used: it honours LC_NUMERIC and needs a
+// PROTOCOL.md, "Golden sentences"). strtod is not used: it honours LC_NUMERIC and needs a
 // NUL-terminated field.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Parser of one A50 serial sentence (operator-and-navigation.md B2, [WLS]): `w` +
+// Parser of one A50 serial sentence (PROTOCOL.md, "Serial protocol", [WLS]): `w` +
 // direction (`r` from the DVL) + command + `,fields` + `*xx`, xx the CRC-8 (crc8.hpp) of
 // everything before the `*` as two hex digits (the DVL always sends it; lower case per
 // [WLS], upper case accepted). The line comes without its terminator (LineFramer).

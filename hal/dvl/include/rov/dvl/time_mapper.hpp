@@ -2,7 +2,7 @@
 //
 // The A50 stamps each velocity report with time_of_validity (centre of the ping) and
 // time_of_transmission (just before sending), Unix microseconds of its own clock; TCP
-// adds typically ~4 ms (operator-and-navigation.md B2, [WLJ]). For every report
+// adds typically ~4 ms (PROTOCOL.md, "Time stamps", [WLJ]). For every report
 //   offset_i = receive_ns_i - sent_ns_i = clock_offset + latency_i,   latency_i >= 0,
 // so the minimum over a sliding window is clock_offset + the smallest latency seen: the
 // estimate. The report's stamp is

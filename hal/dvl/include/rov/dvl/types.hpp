@@ -1,8 +1,8 @@
 // Plain data of the Water Linked DVL A50 protocol code: the reports as the DVL sends them
 // (its own axes and clock), the reasons a report is rejected, and small helpers.
 //
-// Facts: operator-and-navigation.md B2 ([WLJ] dvl-json-protocol.md, [WLS]
-// dvl-serial-protocol.md, [overview.md], [axes.md] of waterlinked/docs@1039f3da).
+// Facts: hal/dvl/PROTOCOL.md ([WLJ] dvl-json-protocol.md, [WLS] dvl-serial-protocol.md,
+// [overview.md], [axes.md] of waterlinked/docs@1039f3da).
 // DVL axes: x forward, y right (starboard), z down toward the transducers [axes.md].
 //
 // Everything here is plain data: no heap, no exceptions, no OS headers.

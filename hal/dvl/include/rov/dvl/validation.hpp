@@ -2,7 +2,7 @@
 // fails is not used at all (counted by reason); one that passes with velocity_valid false
 // is still handed on, marked invalid.
 //
-// Limits (operator-and-navigation.md B2, [overview.md]): A50 maximum velocity 3.75 m/s,
+// Limits (PROTOCOL.md, "Device", [overview.md]): A50 maximum velocity 3.75 m/s,
 // altitude 0.05..50 m. Checks:
 //  - every number finite (kNotFinite; the covariance: kCovariance);
 //  - status 0..255 (8 bits, kStatusRange);

@@ -1,7 +1,8 @@
 // MAVLink 2 receive path of the operator link: one UDP datagram in, the accepted messages
 // out. Pure protocol code (no OS header, no heap). Framing and CRC are the generated C
 // library's (mavlink_frame_char_buffer with this receiver's own parse buffers, never the
-// global channels); what is accepted follows ArduSub's rules (shared doc A1/A2):
+// global channels); what is accepted follows ArduSub's rules (hal/mavlink/README.md, "Acceptance
+// rules" and "MAVLink 2 framing"):
 //
 //  - MAVLink 2 only: a v1 frame (0xFE) with a good CRC is counted in v1_dropped.
 //  - Signed frames (incompat flag 0x01) are dropped (signed_dropped): we do not verify

@@ -4,10 +4,10 @@
 // phase, and after a gap (a stalled cycle, a disabled stream re-enabled) it is sent once, never
 // in a burst to catch up. Pure code, no OS header.
 //
-// Defaults (ArduSub's stream rates, shared doc A1 [SR]): HEARTBEAT 1 Hz (fixed: a ground
-// station judges the link by it), ATTITUDE 10 Hz (EXTRA1), VFR_HUD 10 Hz (EXTRA2), SYS_STATUS
-// 2 Hz (EXT_STAT), SERVO_OUTPUT_RAW 2 Hz (RC_CHAN), ESC_TELEMETRY_1_TO_4 and _5_TO_8 10 Hz
-// (EXTRA1), NAMED_VALUE_FLOAT 2 Hz (EXT_STAT).
+// Defaults (ArduSub's stream rates, hal/mavlink/README.md, "What the vehicle sends", [SR]):
+// HEARTBEAT 1 Hz (fixed: a ground station judges the link by it), ATTITUDE 10 Hz (EXTRA1),
+// VFR_HUD 10 Hz (EXTRA2), SYS_STATUS 2 Hz (EXT_STAT), SERVO_OUTPUT_RAW 2 Hz (RC_CHAN),
+// ESC_TELEMETRY_1_TO_4 and _5_TO_8 10 Hz (EXTRA1), NAMED_VALUE_FLOAT 2 Hz (EXT_STAT).
 //
 // MAV_CMD_SET_MESSAGE_INTERVAL (param1 message id, param2 interval [us]): -1 disables, 0
 // restores the default, > 0 sets it (a stream cannot go faster than the loop calls due(): an

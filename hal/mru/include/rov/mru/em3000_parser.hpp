@@ -1,4 +1,5 @@
-// Streaming parser for the binary EM Attitude 3000 telegram (protocols.md section 3):
+// Streaming parser for the binary EM Attitude 3000 telegram (PROTOCOL.md, "EM Attitude 3000
+// binary telegram"):
 //
 //   byte 0    sensor status: 0x00 or 0x90 valid, 0x91..0x99 reduced accuracy,
 //             0x9A..0x9F invalid, 0xA0..0xAF sensor error

@@ -1,4 +1,5 @@
-// Streaming parser for the Kongsberg Seatex NMEA proprietary sentences (protocols.md 3):
+// Streaming parser for the Kongsberg Seatex NMEA proprietary sentences (PROTOCOL.md, "NMEA
+// sentences ($PSXN)"):
 //
 //   $PSXN,20,horiz_qual,height_qual,heading_qual,roll_pitch_qual*hh   codes 0/1/2
 //   $PSXN,23,roll,pitch,heading,heave*hh                  deg, deg, deg [0,360), m down

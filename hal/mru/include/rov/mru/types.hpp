@@ -1,8 +1,9 @@
 // Common types of the motion reference unit (MRU) telegram parsers: the output sample in
 // SI units, the per-field validity and quality, the error codes and the counters.
 //
-// Reference: /work/shared/protocols.md section 3 (Kongsberg Seatex telegrams): NMEA
-// proprietary $PSXN,20/23/24 and the binary EM Attitude 3000 telegram.
+// Reference: hal/mru/PROTOCOL.md (Kongsberg Seatex telegrams): NMEA proprietary
+// $PSXN,20/23/24 and the binary EM Attitude 3000 telegram; "Units and signs" for the mapping
+// below.
 //
 // Conventions of the output (same as rov/hal/hal.hpp: NED earth frame, body x forward,
 // y starboard, z down, zyx Euler angles):
@@ -166,8 +167,8 @@ struct MruCounters {
   std::uint64_t sync_losses = 0;      ///< EM3000: locked stream lost its header
 };
 
-/// Documented ranges; a value outside is rejected (protocols.md section 3 and the task
-/// limits). Angles in degrees as on the wire; bounds are inclusive unless stated.
+/// Documented ranges; a value outside is rejected (PROTOCOL.md, "Value ranges": the sensor's
+/// documented ranges and the project limits). Angles in degrees as on the wire; bounds are inclusive unless stated.
 struct Limits {
   static constexpr double kMaxAbsRollDeg = 180.0;
   static constexpr double kMaxAbsPitchDeg = 90.0;

@@ -1,6 +1,6 @@
-// Yaw rate from heading alone, for EM3000-only streams (protocols.md section 3: the
-// EM Attitude 3000 telegram carries no rates, "a yaw rate must come from a filtered
-// derivative").
+// Yaw rate from heading alone, for EM3000-only streams (PROTOCOL.md, "Yaw rate": the
+// EM Attitude 3000 telegram carries no rates, so with it alone the yaw rate has to come from
+// a filtered derivative of the heading).
 //
 // Method: unwrap the heading (each step taken as the shortest way round, |step| <= pi),
 // take the finite difference over dt from the stamps, and pass it through a first-order

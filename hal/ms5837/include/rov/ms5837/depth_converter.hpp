@@ -1,9 +1,9 @@
 // Pressure -> depth, the surface reference and the plausibility gate of the depth sensor.
 //
-// Depth (B1, [MSPY]): depth = (P - P_surface) / (rho g), g = 9.80665 m/s^2, positive down.
-// rho from the configuration: fresh water 997 kg/m^3, sea water 1029 kg/m^3 ([MSPY]
-// DENSITY_FRESHWATER / DENSITY_SALTWATER; ArduPilot's SPEC_GRAV 1.0 / 1.024 [APBARO] is the
-// same idea). No temperature or salinity model of the density (ArduPilot has none either).
+// Depth (DATASHEET.md, "Pressure to depth", [MSPY]): depth = (P - P_surface) / (rho g),
+// g = 9.80665 m/s^2, positive down. rho from the configuration: fresh water 997 kg/m^3, sea
+// water 1029 kg/m^3 ([MSPY] DENSITY_FRESHWATER / DENSITY_SALTWATER; ArduPilot's SPEC_GRAV
+// 1.0 / 1.024 [APBARO] is the same idea). No temperature or salinity model of the density (ArduPilot has none either).
 //
 // Surface reference: surface_pressure_pa > 0 is used as is; 0 means "calibrate": the mean of
 // the first surface_calibration_samples samples that pass the gate (the vehicle must be on
@@ -28,7 +28,7 @@
 
 namespace rov::ms5837 {
 
-inline constexpr double kStandardGravity_m_s2 = 9.80665;   ///< [MSPY], B1
+inline constexpr double kStandardGravity_m_s2 = 9.80665;   ///< [MSPY], DATASHEET.md
 inline constexpr double kFreshWaterDensity_kg_m3 = 997.0;  ///< [MSPY] DENSITY_FRESHWATER
 inline constexpr double kSeaWaterDensity_kg_m3 = 1029.0;   ///< [MSPY] DENSITY_SALTWATER
 

@@ -10,7 +10,7 @@
 //                           byte, so w = swap(data.word))
 //   read_block(cmd, b, 3)   I2C_SMBUS_READ, I2C_SMBUS_I2C_BLOCK_DATA,      2 msgs: write [cmd],
 //                           data.block[0] = 3 in, bytes in block[1..3]     read 3 bytes
-// The MS5837 answers a PROM word and an ADC result MSB first ([DS] p.9-11, B1), so read_word
+// The MS5837 answers a PROM word and an ADC result MSB first ([DS] p.9-11, DATASHEET.md), so read_word
 // returns the 16-bit value big-endian-decoded and read_block the bytes in wire order. The
 // datasheet draws the command and the read as two transactions with a stop between them;
 // the combined (repeated-start) form above is what ms5837-python (SMBus read_word_data /

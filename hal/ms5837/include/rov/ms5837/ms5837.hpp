@@ -1,7 +1,7 @@
 // TE MS5837-30BA pressure sensor (Blue Robotics Bar30): command bytes, calibration PROM,
 // its CRC-4, and the first- and second-order compensation in 64-bit integers.
 //
-// Facts: /work/shared/operator-and-navigation.md section B1 (source keys [DS] = TE MS5837-30BA
+// Facts: hal/ms5837/DATASHEET.md, by section heading (source keys [DS] = TE MS5837-30BA
 // datasheet, 2015 edition p. 9 and REV C2 12/2019 pp. 7, 9, 11; [MSPY] = bluerobotics/ms5837-python;
 // [BARO] = ArduPilot AP_Baro_MS5611.cpp). The CRC-4 is the datasheet's "CYCLIC REDUNDANCY CHECK"
 // algorithm, implemented here from its mathematical definition (see crc4()).
@@ -18,7 +18,7 @@ namespace rov::ms5837 {
 /// 7-bit I2C address, datasheet "1110110x" [DS] p.9, [MSPY] `_MS5837_ADDR`.
 inline constexpr std::uint8_t kI2cAddress = 0x76;
 
-/// Command bytes [DS] p.9 / REV C2 p.7, B1.
+/// Command bytes [DS] p.9 / REV C2 p.7 (DATASHEET.md, "I2C interface and commands").
 inline constexpr std::uint8_t kCmdReset = 0x1E;
 inline constexpr std::uint8_t kCmdAdcRead = 0x00;    ///< then 24 bits, MSB first
 inline constexpr std::uint8_t kCmdPromRead = 0xA0;   ///< + 2 * i, i = 0..6; 16 bits, MSB first
@@ -33,7 +33,7 @@ inline constexpr int kPromWords = 7;
 inline constexpr std::uint32_t kAdcMax = 0xFFFFFFU;
 
 /// Oversampling ratio. The enum value is the index added (times 2) to the convert commands.
-/// OSR 8192 (0x4A / 0x5A) is in the 2015 datasheet only; REV C2 (2019) stops at 4096 (B1).
+/// OSR 8192 (0x4A / 0x5A) is in the 2015 datasheet only; REV C2 (2019) stops at 4096 (DATASHEET.md, [DS]).
 enum class Osr : std::uint8_t {
   k256 = 0,
   k512 = 1,
@@ -59,9 +59,10 @@ enum class Osr : std::uint8_t {
 /// PROM read command of word i (0..6): 0xA0 + 2 i.
 [[nodiscard]] constexpr std::uint8_t cmd_prom_read(int i) { return static_cast<std::uint8_t>(kCmdPromRead + 2 * i); }
 
-/// Conversion wait [ns]: 2.5 us * OSR, as ms5837-python sleeps (`2.5e-6 * 2^(8+osr)` s, B1
-/// [MSPY]): 0.64, 1.28, 2.56, 5.12, 10.24, 20.48 ms. The datasheet's maximum-time table could
-/// not be confirmed (B1 section E); this wait is the one the reference driver relies on.
+/// Conversion wait [ns]: 2.5 us * OSR, as ms5837-python sleeps (`2.5e-6 * 2^(8+osr)` s,
+/// DATASHEET.md, "I2C interface and commands", [MSPY]): 0.64, 1.28, 2.56, 5.12, 10.24, 20.48 ms.
+/// The datasheet's maximum-time table could not be confirmed (DATASHEET.md, "Not confirmed");
+/// this wait is the one the reference driver relies on.
 [[nodiscard]] constexpr std::int64_t conversion_time_ns(Osr osr) {
   return static_cast<std::int64_t>(2500) * static_cast<std::int64_t>(osr_ratio(osr));
 }
@@ -84,7 +85,7 @@ struct Prom {
 }
 
 /// Product version field, C0 bits 11..5. REV C2 p.9 programs it to 0b0011010 (0x1A) on the
-/// MS5837-30BA26; reported for diagnostics, not checked (B1 does not carry that fact).
+/// MS5837-30BA26; reported for diagnostics, not checked (DATASHEET.md, "Calibration PROM", [DS]).
 [[nodiscard]] constexpr std::uint8_t prom_version(const Prom& prom) {
   return static_cast<std::uint8_t>((prom.words[0] >> 5U) & 0x7FU);
 }
@@ -105,7 +106,7 @@ enum class PromCheck : std::uint8_t {
 /// Intermediate and final values of the 30BA compensation, in the datasheet's integer units.
 /// Divisions by 2^n round toward minus infinity (an arithmetic shift), which is what the
 /// datasheet's worked example uses: with C-style truncation TEMP would be 1982 instead of 1981
-/// (B1). Every value fits in 64 bits for any 16-bit PROM and 24-bit ADC input.
+/// (DATASHEET.md, "Compensation (30BA)"). Every value fits in 64 bits for any 16-bit PROM and 24-bit ADC input.
 struct Compensation {
   std::int64_t dT = 0;     ///< D2 - C5 * 2^8
   std::int64_t temp = 0;   ///< first-order TEMP [0.01 degC]
@@ -119,7 +120,7 @@ struct Compensation {
   std::int64_t p2 = 0;     ///< P2 [0.1 mbar = 10 Pa]: the result
 };
 
-/// Which second-order branch a temperature falls in (B1).
+/// Which second-order branch a temperature falls in (DATASHEET.md, "Compensation (30BA)").
 enum class SecondOrderBranch : std::uint8_t {
   kHigh = 0,     ///< TEMP >= 2000 (>= 20 degC)
   kLow = 1,      ///< -1500 <= TEMP < 2000
@@ -132,8 +133,8 @@ enum class SecondOrderBranch : std::uint8_t {
   return SecondOrderBranch::kLow;
 }
 
-/// MS5837-30BA first- and second-order compensation (B1, [DS] REV C2 p.11, [BARO]
-/// `_calculate_5837_30ba`, [MSPY]):
+/// MS5837-30BA first- and second-order compensation (DATASHEET.md, "Compensation (30BA)", [DS]
+/// REV C2 p.11, [BARO] `_calculate_5837_30ba`, [MSPY]):
 ///   dT = D2 - C5 2^8;  TEMP = 2000 + dT C6 / 2^23
 ///   OFF = C2 2^16 + C4 dT / 2^7;  SENS = C1 2^15 + C3 dT / 2^8;  P = (D1 SENS / 2^21 - OFF) / 2^13
 ///   TEMP < 2000:  Ti = 3 dT^2 / 2^33, OFFi = 3 (TEMP-2000)^2 / 2, SENSi = 5 (TEMP-2000)^2 / 2^3

@@ -2,7 +2,7 @@
 // cycle (50 Hz in the firmware), it never waits and does at most a bounded number of bus
 // operations per call.
 //
-// Sequence (B1, [DS]):
+// Sequence (DATASHEET.md, "I2C interface and commands", [DS]):
 //   reset (0x1E) --reset_wait_ns--> PROM words 0..6 (0xA0 + 2i; CRC-4 and blank check)
 //   --> start D2 (0x50 + 2 osr) --wait--> read ADC (0x00), start D1 (0x40 + 2 osr)
 //   --wait--> read ADC -> a sample, start the next D1 ... with one D2 after every
@@ -47,7 +47,7 @@ struct Ms5837Config {
   Osr osr = Osr::k1024;                                ///< both conversions; 1024 as ArduPilot [BARO]
   std::uint32_t pressure_per_temperature = 10;         ///< D1 conversions per D2 (>= 1)
   std::int64_t conversion_margin_ns = 500'000;         ///< added to conversion_time_ns(osr) [ns]
-  std::int64_t reset_wait_ns = 10'000'000;             ///< after reset [ns]: ms5837-python 10 ms, ArduPilot 4 ms (B1)
+  std::int64_t reset_wait_ns = 10'000'000;             ///< after reset [ns]: [MSPY] 10 ms, [BARO] 4 ms (DATASHEET.md)
   std::uint32_t prom_words_per_service = 7;            ///< PROM words read per call (1..7): spreads start-up I/O
   std::uint32_t errors_before_reinit = 5;              ///< consecutive failures that re-initialise (>= 1)
   std::int64_t reinit_backoff_min_ns = 100'000'000;    ///< first wait after a failed init [ns]

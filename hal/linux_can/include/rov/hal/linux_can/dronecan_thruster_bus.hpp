@@ -5,9 +5,11 @@
 // and our own uavcan.protocol.NodeStatus (341) at 1 Hz.
 // In:  uavcan.equipment.esc.Status (1034) per ESC, NodeStatus of the other nodes, and the SocketCAN
 // error frames of the controller (linux/can/error.h).
-// Wire format: protocols.md section 1 and the DSDL files named there; socket practice: section 2.
+// Wire format: hal/dronecan/PROTOCOL.md and the DSDL files named there; socket practice:
+// SOCKETCAN.md (hal/linux_can).
 //
-// Rules the thruster path follows (protocols.md section 2; ArduPilot AP_DroneCAN does the same):
+// Rules the thruster path follows (SOCKETCAN.md, "Full transmit queue (ENOBUFS)" and "Bus-off and
+// restart"; ArduPilot AP_DroneCAN does the same):
 // - never queue or retry stale setpoints: when the socket or device queue is full (EAGAIN/ENOBUFS)
 //   the rest of the transfer is dropped and write() returns kBusy; the next write() sends fresh
 //   setpoints. A partially sent multi-frame transfer is abandoned (the ESC's receiver discards it on
@@ -121,7 +123,7 @@ struct RemoteNode {
   std::uint16_t vendor_specific_status_code = 0;
 };
 
-/// The CAN_ERR_* classes the bus subscribes to (protocols.md section 2: no CAN_ERR_BUSERROR, it floods).
+/// The CAN_ERR_* classes the bus subscribes to (SOCKETCAN.md, "Error frames": no CAN_ERR_BUSERROR, it floods).
 inline constexpr std::uint32_t kErrTxTimeout = 0x001U;  // CAN_ERR_TX_TIMEOUT
 inline constexpr std::uint32_t kErrCrtl = 0x004U;       // CAN_ERR_CRTL
 inline constexpr std::uint32_t kErrAck = 0x020U;        // CAN_ERR_ACK

@@ -1,7 +1,8 @@
-// A non-blocking Linux SocketCAN CAN_RAW socket (Linux Documentation/networking/can.rst; protocols.md
-// section 2): socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW), SIOCGIFINDEX, bind,
-// CAN_RAW_FILTER, CAN_RAW_ERR_FILTER, SO_RXQ_OVFL. Receive time stamps are CLOCK_MONOTONIC read right
-// after recvmsg() (SO_TIMESTAMP would be CLOCK_REALTIME, useless for liveness across clock steps).
+// A non-blocking Linux SocketCAN CAN_RAW socket (Linux Documentation/networking/can.rst; SOCKETCAN.md,
+// "Opening a CAN_RAW socket", "Time stamps and drop counts"): socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK |
+// SOCK_CLOEXEC, CAN_RAW), SIOCGIFINDEX, bind, CAN_RAW_FILTER, CAN_RAW_ERR_FILTER, SO_RXQ_OVFL. Receive
+// time stamps are CLOCK_MONOTONIC read right after recvmsg() (SO_TIMESTAMP would be CLOCK_REALTIME,
+// useless for liveness across clock steps).
 #pragma once
 
 #include <cstddef>

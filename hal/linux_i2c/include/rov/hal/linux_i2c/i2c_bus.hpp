@@ -93,7 +93,7 @@ enum class OpenError : std::uint8_t {
 
 struct I2cBusConfig {
   std::string device_path = "/dev/i2c-1";
-  std::uint16_t address = 0x76;  ///< 7-bit target address (MS5837: 0x76, B1)
+  std::uint16_t address = 0x76;  ///< 7-bit target address (MS5837: 0x76, hal/ms5837/DATASHEET.md)
   Transport transport = Transport::kSmbus;
 };
 

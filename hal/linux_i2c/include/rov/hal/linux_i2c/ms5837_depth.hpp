@@ -1,6 +1,6 @@
 // Linux backend of the depth sensor: a Blue Robotics Bar30 (TE MS5837-30BA) on an i2c-dev
-// node, driven by the pure conversion state machine of hal/ms5837 (operator-and-navigation.md
-// B1).
+// node, driven by the pure conversion state machine of hal/ms5837 (facts:
+// hal/ms5837/DATASHEET.md).
 //
 //   Ms5837DepthConfig cfg;                 // device_path "/dev/i2c-1", address 0x76, SMBus
 //   Ms5837Depth depth(cfg);                // real system calls (or pass an I2cSys for tests)
@@ -45,7 +45,7 @@ namespace rov::hal::linux_i2c {
 
 struct Ms5837DepthConfig {
   std::string device_path = "/dev/i2c-1";            ///< i2c-dev node of the bus the Bar30 is on
-  std::uint16_t address = rov::ms5837::kI2cAddress;  ///< 0x76 (B1)
+  std::uint16_t address = rov::ms5837::kI2cAddress;  ///< 0x76 (hal/ms5837/DATASHEET.md)
   Transport transport = Transport::kSmbus;
   std::int64_t reopen_backoff_ns = 1'000'000'000;  ///< wait between open attempts [ns]
   std::int64_t max_sample_age_ns = 100'000'000;    ///< read() drops older samples [ns]; 0 = off

@@ -1,8 +1,8 @@
 // Linux serial backend of the motion sensor: a Kongsberg Seatex MRU on a tty (USB/RS-422
 // adapter or a pseudo-terminal in the tests and the host-in-the-loop simulator), decoded
-// by the pure parsers of hal/mru (protocols.md section 3).
+// by the pure parsers of hal/mru (hal/mru/PROTOCOL.md).
 //
-// Line discipline (protocols.md 3): open(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC),
+// Line discipline (hal/mru/PROTOCOL.md, "Line discipline"): open(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC),
 // cfmakeraw, CLOCAL | CREAD, the configured speed, tcsetattr, then a tcgetattr read-back
 // check (tcsetattr reports success if any change applied), tcflush(TCIFLUSH). VMIN stays
 // at cfmakeraw's 1 and VTIME at 0: with O_NONBLOCK an empty line then reads as EAGAIN,

@@ -1,5 +1,5 @@
 // Water Linked DVL A50 over its UART (115200 8-N-1 by default, 3.3 V; `wrz` velocity and
-// `wrp` dead-reckoning sentences with CRC-8; operator-and-navigation.md B2, [WLS]) on a
+// `wrp` dead-reckoning sentences with CRC-8; hal/dvl/PROTOCOL.md, "Serial protocol", [WLS]) on a
 // tty (USB adapter, or a pseudo-terminal in the tests).
 //
 // Line discipline as hal/linux_serial (serial_mru.hpp): open(O_RDWR | O_NOCTTY |
@@ -7,7 +7,8 @@
 // speed, tcsetattr with a read-back check of the speed, tcflush(TCIFLUSH); VMIN 1 / VTIME 0
 // so a 0-byte read means a hang-up. A hang-up, an error or the receive timeout closes the
 // device; it is reopened after the back-off (stream_dvl.hpp). Nothing is sent to the DVL:
-// it must be configured to output its WL protocol (`wcp`, B2) beforehand.
+// it must be configured to output its WL protocol (`wcp`, hal/dvl/PROTOCOL.md, "Sentences")
+// beforehand.
 #pragma once
 
 #include <cstdint>

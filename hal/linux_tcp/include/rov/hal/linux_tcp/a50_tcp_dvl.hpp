@@ -1,5 +1,5 @@
 // Water Linked DVL A50 over Ethernet: a non-blocking TCP client of the DVL's JSON server
-// (port 16171, one JSON message per line; operator-and-navigation.md B2, [WLJ]).
+// (port 16171, one JSON message per line; hal/dvl/PROTOCOL.md, "Network", [WLJ]).
 //
 // Connect: socket(SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC), connect() -> EINPROGRESS,
 // completion seen by poll(POLLOUT, 0) in a later service() and checked with

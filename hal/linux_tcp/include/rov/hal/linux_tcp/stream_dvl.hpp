@@ -1,4 +1,4 @@
-// Linux side of the Water Linked DVL A50 (operator-and-navigation.md B2): the connection
+// Linux side of the Water Linked DVL A50 (facts: hal/dvl/PROTOCOL.md): the connection
 // supervision shared by the TCP backend (a50_tcp_dvl.hpp) and the serial one
 // (a50_serial_dvl.hpp), around the pure decoder of hal/dvl (rov::dvl::Decoder).
 //
@@ -12,7 +12,7 @@
 //  - Receive timeout: no report (a velocity or position report accepted by the decoder,
 //    valid or not) for receive_timeout_ns while connected -> counted, dropped, reconnect.
 //    Bytes that never make a report (garbage, a 1 MB line) do not keep a link alive.
-//    The BlueOS DVL extension uses 3 s (B3, [BDVL]).
+//    The BlueOS DVL extension uses 3 s (core/NAVIGATION.md, "ArduSub and BlueOS", [BDVL]).
 //  - A reconnect resets the decoder (partial line dropped, time estimates restarted);
 //    samples not yet read survive.
 //
