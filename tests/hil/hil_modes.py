@@ -206,7 +206,10 @@ port = {dvl_port}
     check(hz <= 0.05, f"...and the depth ({100 * hz:.1f} cm, <= 5 cm)")
 
     # --- dvl_lost_lock, dvl_disconnect
-    for t_f, t_end, what in ((38.0, 48.0, "dvl_lost_lock"), (52.0, 56.0, "dvl_disconnect")):
+    # t_mode: the mode stays ALT_HOLD until the next event (POSHOLD at 50 s; depth_silent at 61 s).
+    # The HEARTBEAT window must span well over its 1 s period: ending at the fault's end (56 s),
+    # dvl_disconnect's was 0.96 s and held no HEARTBEAT in one CI run.
+    for t_f, t_end, t_mode, what in ((38.0, 48.0, 48.0, "dvl_lost_lock"), (52.0, 56.0, 60.5, "dvl_disconnect")):
         s0v = [float(x) for x in st(t_f - 1.0, t_f, "nav_xy_std_m")]
         s0 = s0v[-1] if s0v else float("nan")
         pred = lost_after(s0) if s0v else float("nan")
@@ -216,8 +219,8 @@ port = {dvl_port}
               f"the model's loss after {pred:.2f} s", flush=True)
         check(pred - 0.5 <= d <= pred + 0.7, f"{what}: POSHOLD -> ALT_HOLD 'Position lost' {d:.2f} s after the fault, "
               f"the model's {pred:.2f} s -0.5/+0.7 s")
-        check(mode_between(t_f + d + 1.1, t_end) == [ALT_HOLD],
-              f"...HEARTBEAT ALT_HOLD after it: {mode_between(t_f + d + 1.1, t_end)}")
+        check(mode_between(t_f + d + 1.1, t_mode) == [ALT_HOLD],
+              f"...HEARTBEAT ALT_HOLD over {t_f + d + 1.1:.1f}-{t_mode:.1f} s: {mode_between(t_f + d + 1.1, t_mode)}")
         zz = [abs(r["z"] - z_hold) for r in hil if t_f <= r["t"] <= t_end]
         check(zz and max(zz) <= 0.05, f"...depth held through it (within {100 * max(zz, default=9):.1f} cm of the "
               "ALT_HOLD hold, <= 5 cm)")
