@@ -125,17 +125,26 @@ while IFS= read -r v; do envs+=("$v"); done < <(env | grep -E '^(PIP_[A-Z_]*|SSL
 in_root() { chroot "$ROOT" /usr/bin/env -i "${envs[@]}" /bin/bash -c "cd /root/rov && $1"; }
 
 say "fresh Debian 12 minbase root, $(chroot "$ROOT" dpkg-query -W -f='.\n' | wc -l) packages; repository at $rev"
-say "README command 1, verbatim: $cmd1"
-t1=$(date +%s)
-set +e
-in_root "$cmd1" 2>&1 | tee "$WORK/cmd1.log"
-rc=${PIPESTATUS[0]}
-set -e
-t1e=$(($(date +%s) - t1))
-if [[ $rc != 0 ]]; then
-  say "FAIL: README command 1 exited $rc after $t1e s on the fresh root"
+# run_readme N COMMAND: README command N, verbatim, in the root, logged to $WORK/cmdN.log; its
+# time in $elapsed [s]. On failure: exit 1, with the lines of the log that name a missing
+# program or module (the usual cause on a fresh root).
+run_readme() {
+  local t0 rc
+  say "README command $1, verbatim: $2"
+  t0=$(date +%s)
+  set +e
+  in_root "$2" 2>&1 | tee "$WORK/cmd$1.log"
+  rc=${PIPESTATUS[0]}
+  set -e
+  elapsed=$(($(date +%s) - t0))
+  [[ $rc == 0 ]] && return 0
+  say "FAIL: README command $1 exited $rc after $elapsed s on the fresh root"
+  grep -hoE "No such file or directory: '[^']+'|command not found: [^ ]+|[^ :]+: (command )?not found|No module named '[^']+'|Could NOT find [A-Za-z0-9_]+|Could not find [A-Za-z0-9_]+ using the following names: [^ ]+" \
+    "$WORK/cmd$1.log" | sort | uniq -c | sed 's/^/fresh_machine:   /' || true
   exit 1
-fi
+}
+run_readme 1 "$cmd1"
+t1e=$elapsed
 fail=0
 for n in 1 2 3 4 5 6; do
   for ext in csv png; do
@@ -161,20 +170,7 @@ fi
 say "README command 1 passed on the fresh root in $t1e s: six CSVs and six PNGs in out/paper, $claims claims, all holding"
 
 if [[ $SUITE == 1 ]]; then
-  say "README command 2, verbatim: $cmd2"
-  t2=$(date +%s)
-  set +e
-  in_root "$cmd2" 2>&1 | tee "$WORK/cmd2.log"
-  rc=${PIPESTATUS[0]}
-  set -e
-  t2e=$(($(date +%s) - t2))
-  if [[ $rc != 0 ]]; then
-    say "FAIL: README command 2 exited $rc after $t2e s on the fresh root"
-    # The failing tests' lines that name a missing program or module (the usual cause here).
-    grep -hoE "No such file or directory: '[^']+'|command not found: [^ ]+|[^ :]+: (command )?not found|No module named '[^']+'|Could NOT find [A-Za-z0-9_]+|Could not find [A-Za-z0-9_]+ using the following names: [^ ]+" \
-      "$WORK/cmd2.log" | sort | uniq -c | sed 's/^/fresh_machine:   /' || true
-    exit 1
-  fi
-  say "README command 2 passed on the fresh root in $t2e s"
+  run_readme 2 "$cmd2"
+  say "README command 2 passed on the fresh root in $elapsed s"
 fi
 say "passed"
