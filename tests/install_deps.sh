@@ -7,7 +7,7 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 packages=(
   cmake make g++ libeigen3-dev libtomlplusplus-dev rapidjson-dev   # build
-  git                                                 # the firmware's version header (its test reads git describe)
+  git                                                 # the firmware's version header: firmware/cmake/git_version.cmake and its test call git
   libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
   python3 python3-matplotlib                          # rov_sim plots
   clang clang-format                                  # fuzzing (libFuzzer), style check
