@@ -429,7 +429,7 @@ def test_latency(a):
 
     Asserted, for every mru run, in units of the period and against the same boot's timer runs
     (qemu TCG's speed differs from machine to machine by a factor of several: the absolute
-    figures are printed as MEASURED with this machine's CPU, never asserted):
+    figures are printed as MEASURED with the CPU the VM reports, never asserted):
       - the firmware's own sample -> command p50 within a quarter period (the cycle a telegram
         wakes ends well inside its period);
       - telegram -> RawCommand p50 at most half what the timer trigger costs on average in the
@@ -520,7 +520,7 @@ def timer_split(run, out):
             print(f"MEASURED latency split: wait (telegram -> the deadline of the cycle that answered) p50 "
                   f"{q(waits, 0.5):.2f} ms p99 {q(waits, 0.99):.2f} ms; deadline -> RawCommand p50 {q(deltas, 0.5):.2f} "
                   f"ms p99 {q(deltas, 0.99):.2f} ms max {max(deltas):.2f} ms over {len(waits)} telegrams", flush=True)
-            return {"wait_p50": q(waits, 0.5), "delta_p50": q(deltas, 0.5)}
+            return {"delta_p50": q(deltas, 0.5)}
     return None
 
 
