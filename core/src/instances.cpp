@@ -7,6 +7,8 @@
 #include "rov/core/mrac.hpp"
 #include "rov/core/nav_attitude_history.hpp"
 #include "rov/core/nav_filter.hpp"
+#include "rov/core/pid_law.hpp"
+#include "rov/core/switched_law.hpp"
 #include "rov/core/thrust_curve.hpp"
 #include "rov/core/vehicle_model.hpp"
 
@@ -17,6 +19,8 @@ template class MracController<DecoupledModel<double, 6>>;
 template class MracController<DecoupledModel<float, 1>>;
 template class MracController<DecoupledModel<float, 6>>;
 template class MracController<FossenRegressorModel<double>, AllocationSaturation<double, 8>>;
+template class PidLaw<FossenRegressorModel<double>, AllocationSaturation<double, 8>>;
+template class SwitchedLaw<FossenRegressorModel<double>, AllocationSaturation<double, 8>>;
 template class MracController<FossenRegressorModel<float>, AllocationSaturation<float, 8>>;
 template class ThrusterAllocator<double, 8>;
 template class ThrusterAllocator<float, 8>;

@@ -34,7 +34,8 @@ constexpr const char* kUsage =
     "usage: rov_sim campaign FILE --out DIR [--run K] [--shard K/N] [--jobs J] [--no-plot]\n"
     "       rov_sim campaign FILE --out DIR --merge [--no-plot]\n"
     "  Monte-Carlo campaign (sim_host/src/campaign.hpp): N runs of a scenario, each with every variant of the\n"
-    "  update law; runs K = 0..N-1. --run K: that run alone; --shard K/N: the runs with index = K mod N\n"
+    "  update law; runs K = 0..N-1. --run K: that run alone, and its scenario CSV at every step "
+    "(DIR/run-K-VARIANT.csv); --shard K/N: the runs with index = K mod N\n"
     "  (K = 0..N-1); --merge: the summary of every runs*.csv in DIR. --jobs: parallel runs (default: cores).\n";
 
 /// A drawn quantity: fixed, uniform [lo, hi] or normal (mean, std).
@@ -47,7 +48,12 @@ struct Variant {
   std::string name;
   double sigma_1_s = 0.0, e_mod_nu = 0.0;
   std::array<double, 6> dead_zone{};
+  bool has_robust = false;  ///< one of sigma_1_s, e_mod_nu, dead_zone given
   std::optional<bool> projection;
+  /// `controller = FILE`: that file's [controller] table (law, gains, bias, pid, robust) replaces
+  /// the scenario's; the scenario's dofs and the drawn initial-estimate scales stay.
+  std::string controller_file;
+  std::optional<config::ControllerSettings> controller;
 };
 
 struct Campaign {
@@ -176,8 +182,12 @@ bool load_campaign(const std::string& path, Campaign& out, std::string& error) {
   const auto vs = r.ok() ? r.tables(root, "", "variant", true) : std::vector<const toml::table*>{};
   for (std::size_t i = 0; i < vs.size() && r.ok(); ++i) {
     const std::string pre = "variant[" + std::to_string(i) + "]";
-    r.only_keys(*vs[i], pre, {"name", "sigma_1_s", "e_mod_nu", "dead_zone", "projection"});
+    r.only_keys(*vs[i], pre, {"name", "controller", "sigma_1_s", "e_mod_nu", "dead_zone", "projection"});
     Variant v;
+    v.has_robust = vs[i]->contains("sigma_1_s") || vs[i]->contains("e_mod_nu") || vs[i]->contains("dead_zone");
+    if (vs[i]->contains("controller")) {
+      v.controller_file = config::resolve_relative(path, r.string(*vs[i], pre, "controller", std::nullopt));
+    }
     v.name = r.string(*vs[i], pre, "name", std::nullopt);
     v.sigma_1_s = r.number(*vs[i], pre, "sigma_1_s", 0.0, 0.0, 10.0);
     v.e_mod_nu = r.number(*vs[i], pre, "e_mod_nu", 0.0, 0.0, 100.0);
@@ -238,11 +248,22 @@ ScenarioSpec spec_for(const Campaign& c, const ScenarioSpec& base, const RunDraw
   s.current.speed_m_s = d.current_speed;
   s.current.direction_deg = d.current_direction;
   s.plant_mass_scale = d.plant_mass_scale;
+  if (v.controller) {
+    const config::ControllerSettings keep = s.controller;
+    s.controller = *v.controller;
+    s.controller.dof_mask = keep.dof_mask;
+    s.controller.estimate = keep.estimate;
+    s.controller.est_mass_scale = keep.est_mass_scale;
+    s.controller.gate_min_depth_m = keep.gate_min_depth_m;  // the scenario's owner-side gates
+    s.controller.gate_min_desat_scale = keep.gate_min_desat_scale;
+  }
   s.controller.est_added_mass_scale = d.est_added_mass_scale;
   s.controller.est_damping_scale = d.est_damping_scale;
-  s.controller.sigma_1_s = v.sigma_1_s;
-  s.controller.e_mod_nu = v.e_mod_nu;
-  s.controller.dead_zone = v.dead_zone;
+  if (!v.controller || v.has_robust) {
+    s.controller.sigma_1_s = v.sigma_1_s;
+    s.controller.e_mod_nu = v.e_mod_nu;
+    s.controller.dead_zone = v.dead_zone;
+  }
   if (v.projection) s.controller.projection = *v.projection;
   if (d.stuck_thruster >= 0) {
     EscStuckFault f;
@@ -283,7 +304,8 @@ struct RunRow {
   std::array<double, 6> rms{}, late_rms{}, late_max{}, early_max{};
   double sat_share = 0.0, late_sat_share = 0.0;
   double drift_rel_max = 0.0;
-  long at_bound = 0;  ///< adapted parameters that reached a projection bound
+  long at_bound = 0;      ///< adapted parameters that reached a projection bound
+  long end_at_bound = 0;  ///< ... that end at a bound their simulated value is not on (bias: any bound)
   std::array<double, 7> final_named{}, drift_named{}, true_named{}, peak_named{};
   bool burst = false;
   std::uint32_t dofs = 0;
@@ -315,6 +337,7 @@ std::vector<std::string> run_header() {
   for (const char* e : {"esc_false_trips", "esc_max_healthy_score_s", "esc_stuck_thruster", "esc_stuck_at_s",
                         "esc_stuck_thrust_n", "esc_detect_s"})
     h.emplace_back(e);
+  h.emplace_back("end_at_bound");
   h.emplace_back("failure");
   return h;
 }
@@ -351,6 +374,17 @@ RunRow evaluate(const RunDraw& d, const Variant& v, const ScenarioSpec& spec, co
         (s.theta_min[j] <= cfg.theta_min(jj) + tol || s.theta_max[j] >= cfg.theta_max(jj) - tol)) {
       ++row.at_bound;
     }
+    const double fin = res.theta_final[j], tru = res.theta_true[j];
+    if (spec.controller.projection && ((fin <= cfg.theta_min(jj) + tol && tru > cfg.theta_min(jj) + tol) ||
+                                       (fin >= cfg.theta_max(jj) - tol && tru < cfg.theta_max(jj) - tol))) {
+      ++row.end_at_bound;
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    if (!(cfg.bias_gamma_inv(i) > 0.0) || !spec.controller.projection) continue;
+    const double tol = 1e-9 * (cfg.bias_max(i) - cfg.bias_min(i));
+    const double fin = res.bias_final[static_cast<std::size_t>(i)];
+    if (fin <= cfg.bias_min(i) + tol || fin >= cfg.bias_max(i) - tol) ++row.end_at_bound;
   }
   for (std::size_t i = 0; i < std::size(kNamed); ++i) {
     const std::size_t j = kNamed[i].index;
@@ -384,18 +418,18 @@ void write_row(CsvWriter& w, const RunRow& r) {
       .num(r.esc_max_healthy_score_s)
       .num(d.stuck_thruster >= 0 ? d.stuck_thruster + 1 : 0)
       .num(d.stuck_at_s);
-  w.num(d.stuck_thrust_n).num(r.esc_detect_s);
+  w.num(d.stuck_thrust_n).num(r.esc_detect_s).num(r.end_at_bound);
   w.field(r.failure).end_row();
 }
 
-std::string write_theta_csv(const std::string& path, const ScenarioResult& res) {
+std::string write_theta_csv(const std::string& path, const ScenarioResult& res, std::size_t stride) {
   AtomicFile f(path);
   if (!f.ok()) return f.error();
   CsvWriter w(f.get());
   std::vector<std::size_t> cols{0};
   w.field("t");
   for (std::size_t c = 0; c < res.columns.size(); ++c) {
-    if (res.columns[c].rfind("th_", 0) == 0) {
+    if (res.columns[c].rfind("th_", 0) == 0 || res.columns[c].rfind("b_", 0) == 0) {  // theta^, and b^
       cols.push_back(c);
       w.field(res.columns[c]);
     }
@@ -408,7 +442,8 @@ std::string write_theta_csv(const std::string& path, const ScenarioResult& res) 
     }
   }
   w.end_row();
-  for (const auto& row : res.rows) {
+  for (std::size_t i = 0; i < res.rows.size(); i += stride) {
+    const auto& row = res.rows[i];
     for (const std::size_t c : cols) w.num(row[c]);
     w.end_row();
   }
@@ -435,7 +470,8 @@ std::vector<std::string> split_csv(const std::string& line) {
 struct VariantSummary {
   long runs = 0, completed = 0, bursts = 0;
   std::array<double, 6> mean_late_rms{}, max_late_rms{};
-  double mean_drift_rel = 0, max_drift_rel = 0, mean_at_bound = 0, mean_late_sat = 0, max_late_sat = 0;
+  double mean_drift_rel = 0, max_drift_rel = 0, mean_at_bound = 0, mean_end_at_bound = 0, mean_late_sat = 0,
+         max_late_sat = 0;
   std::array<double, 7> mean_abs_drift{}, max_peak{};
   std::uint32_t dofs = 0;
   long esc_false_trips = 0, esc_stuck_runs = 0, esc_detected = 0;
@@ -520,6 +556,7 @@ int merge(const Campaign& c, const std::string& dir, bool plot) {
     s.mean_drift_rel += dr;
     s.max_drift_rel = std::max(s.max_drift_rel, dr);
     s.mean_at_bound += std::stod(f[col("at_bound")]);
+    s.mean_end_at_bound += std::stod(f[col("end_at_bound")]);
     for (std::size_t i = 0; i < std::size(kNamed); ++i) {
       s.mean_abs_drift[i] += std::fabs(std::stod(f[col(std::string("drift_") + kNamed[i].name)]));
       const double pk = std::stod(f[col(std::string("peak_") + kNamed[i].name)]);
@@ -543,6 +580,7 @@ int merge(const Campaign& c, const std::string& dir, bool plot) {
   for (const auto& p : kNamed) w.text(std::string(",mean_abs_drift_") + p.name);
   for (const auto& p : kNamed) w.text(std::string(",max_peak_") + p.name);
   w.text(",esc_false_trips,esc_max_healthy_score_s,esc_stuck_runs,esc_detected,esc_detect_median_s,esc_detect_max_s");
+  w.text(",mean_end_at_bound");
   w.end_row();
   std::printf("campaign %s: %ld runs x %zu variants; late = after %s\n", c.name.c_str(), c.runs, c.variants.size(),
               c.split_s > 0 ? (std::to_string(static_cast<long>(c.split_s)) + " s").c_str() : "duration/6");
@@ -552,13 +590,14 @@ int merge(const Campaign& c, const std::string& dir, bool plot) {
     if (((dofs >> i) & 1U) != 0U)
       std::printf(" %14s", (std::string("RMS ") + kDofs[i] + (i < 3 ? " [m]" : " [deg]")).c_str());
   }
-  std::printf(" %9s %6s %7s %6s %8s %8s %8s\n", "drift", "bound", "sat", "bursts", "dM11", "dM22", "dWmB");
+  std::printf(" %9s %6s %6s %7s %6s %8s %8s %8s\n", "drift", "bound", "end@b", "sat", "bursts", "dM11", "dM22", "dWmB");
   for (const auto& v : c.variants) {
     auto& s = sum[v.name];
     const double n = static_cast<double>(std::max(1L, s.completed));
     for (auto& x : s.mean_late_rms) x /= n;
     s.mean_drift_rel /= n;
     s.mean_at_bound /= n;
+    s.mean_end_at_bound /= n;
     s.mean_late_sat /= n;
     for (auto& x : s.mean_abs_drift) x /= n;
     w.field(v.name).num(s.runs).num(s.completed);
@@ -576,6 +615,7 @@ int merge(const Campaign& c, const std::string& dir, bool plot) {
         .num(s.esc_detected)
         .num(det_med)
         .num(det_max);
+    w.num(s.mean_end_at_bound);
     w.end_row();
     std::printf("%-12s %2ld/%-2ld", v.name.c_str(), s.completed, s.runs);
     for (std::size_t i = 0; i < 6; ++i) {
@@ -583,13 +623,16 @@ int merge(const Campaign& c, const std::string& dir, bool plot) {
       const double k = i >= 3 ? 180.0 / M_PI : 1.0;
       std::printf(" %6.3f (%5.3f)", s.mean_late_rms[i] * k, s.max_late_rms[i] * k);
     }
-    std::printf(" %8.1f%% %6.1f %6.2f%% %6ld %8.2f %8.2f %8.2f\n", 100.0 * s.mean_drift_rel, s.mean_at_bound,
-                100.0 * s.mean_late_sat, s.bursts, s.mean_abs_drift[0], s.mean_abs_drift[1], s.mean_abs_drift[6]);
+    std::printf(" %8.1f%% %6.1f %6.1f %6.2f%% %6ld %8.2f %8.2f %8.2f\n", 100.0 * s.mean_drift_rel, s.mean_at_bound,
+                s.mean_end_at_bound, 100.0 * s.mean_late_sat, s.bursts, s.mean_abs_drift[0], s.mean_abs_drift[1],
+                s.mean_abs_drift[6]);
   }
   std::printf(
       "RMS: mean (max) over the completed runs, after the split; drift: mean over runs of max_j "
       "|theta_j(end) - theta_j(split)| / (projection range of j); bound: adapted parameters that reached a "
-      "projection bound (mean per run); sat: saturated share after the split; dM11, dM22, dWmB: mean "
+      "projection bound (mean per run); end@b: adapted parameters (and biases) that end at a bound their simulated "
+      "value "
+      "is not on (mean per run); sat: saturated share after the split; dM11, dM22, dWmB: mean "
       "|theta(end) - theta(split)| [kg, kg, N]\n");
   for (const auto& v : c.variants) {
     const auto& s = sum[v.name];
@@ -694,6 +737,21 @@ int campaign_main(int argc, char** argv) {
     std::fprintf(stderr, "rov_sim: %s: scenario: %s\n", file.c_str(), err.c_str());
     return 2;
   }
+  for (auto& v : c.variants) {
+    if (v.controller_file.empty()) continue;
+    config::TomlReader r(v.controller_file);
+    config::ControllerSettings cs;
+    if (r.ok()) {
+      if (const toml::table* t = r.table(*r.root(), "", "controller", true)) {
+        read_controller(r, *t, "controller", v.controller_file, base.vehicle, cs);
+      }
+    }
+    if (!r.ok()) {
+      std::fprintf(stderr, "rov_sim: %s: variant %s: %s\n", file.c_str(), v.name.c_str(), r.error().c_str());
+      return 2;
+    }
+    v.controller = cs;
+  }
   if (c.esc_stuck_at.kind != Dist::Kind::kNone && !base.esc.enabled) {
     std::fprintf(stderr, "rov_sim: %s: draw.esc_stuck_at_s: the scenario has no [sensors.esc]\n", file.c_str());
     return 2;
@@ -718,7 +776,11 @@ int campaign_main(int argc, char** argv) {
   }
   const double duration = c.duration_s.value_or(base.duration_s);
   ScenarioOptions opt;
-  opt.row_stride = std::max(1, static_cast<int>(std::lround(1.0 / base.dt_s)));
+  // --run K keeps every step: the run's scenario CSV is written too (run-K-VARIANT.csv); the
+  // estimates file stays at 1 Hz, as a whole campaign writes it.
+  const int per_second = std::max(1, static_cast<int>(std::lround(1.0 / base.dt_s)));
+  opt.row_stride = only_run ? 1 : per_second;
+  const auto theta_stride = static_cast<std::size_t>(only_run ? per_second : 1);
   opt.split_s = c.split_s > 0.0 ? c.split_s : duration / 6.0;
   c.split_s = opt.split_s;
   std::vector<RunRow> done(todo.size());
@@ -735,7 +797,11 @@ int campaign_main(int argc, char** argv) {
       const ScenarioSpec spec = spec_for(c, base, d, v);
       const ScenarioResult res = run_scenario(spec, opt);
       done[i] = evaluate(d, v, spec, res);
-      errors[i] = write_theta_csv(out_dir + "/theta/run-" + std::to_string(d.run) + "-" + v.name + ".csv", res);
+      errors[i] =
+          write_theta_csv(out_dir + "/theta/run-" + std::to_string(d.run) + "-" + v.name + ".csv", res, theta_stride);
+      if (only_run && errors[i].empty()) {
+        errors[i] = write_scenario_csv(out_dir + "/run-" + std::to_string(d.run) + "-" + v.name + ".csv", res);
+      }
       const std::size_t n = finished.fetch_add(1) + 1;
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::lock_guard<std::mutex> lk(m);

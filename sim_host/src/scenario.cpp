@@ -499,6 +499,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   cols.emplace_back("th_BGz");
   for (auto n : w_names) cols.push_back(std::string("f_a_") + n);
   cols.emplace_back("desat");
+  const bool bias_logged = spec.controller.law == config::Law::kDisturbance;
+  if (bias_logged) {
+    for (const char* n : {"b_n", "b_e", "b_d", "b_K", "b_M", "b_N"}) cols.emplace_back(n);
+  }
   if (current) {
     cols.emplace_back("vc_n");
     cols.emplace_back("vc_e");
@@ -652,6 +656,9 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
     for (int j = 0; j < Model::kParams; ++j) row.push_back(theta(j));
     for (int i = 0; i < 6; ++i) row.push_back(rc.f_a()(i));
     row.push_back(ri.last_scale());
+    if (bias_logged) {
+      for (int i = 0; i < 6; ++i) row.push_back(rc.bias_hat()(i));
+    }
     if (current) {
       const Eigen::Vector3d v_c = current->velocity_ned();
       row.push_back(v_c(0));
@@ -743,6 +750,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const ScenarioOptions& opt
   res.summary.completed = res.summary.failure.empty();
   res.summary.esc_failed = failed_mask;
   for (int j = 0; j < Model::kParams; ++j) res.theta_final[static_cast<std::size_t>(j)] = rc.theta_hat()(j);
+  for (int i = 0; i < 6; ++i) res.bias_final[static_cast<std::size_t>(i)] = rc.bias_hat()(i);
   if (sensors) {
     res.depth_logged = spec.sensors.depth_enabled;
     res.dvl_logged = spec.sensors.dvl_enabled;

@@ -89,6 +89,8 @@
 // Extra column: esc_failed (the failed mask). The ESC noise draws from [sensors] seed, its own stream. The motion noise
 // draws from [sensors] seed (its own stream). The current enters the plant through the relative velocity
 // (sim_host/plant/vehicle_plant.hpp); extra columns then: vc_n, vc_e [m/s] (the current, earth-fixed).
+// With [controller] law = "disturbance" (core/mrac.hpp's bias): b_n, b_e, b_d [N] (earth-fixed force
+// bias), b_K, b_M, b_N [N m] (body moment bias), after desat.
 //
 // Pilot flights: with [[pilot]] rows (sim_host/src/pilot_schedule.hpp, the table `rov_sim hil
 // --mavlink` sends as QGroundControl would) the vehicle is flown by rov_firmware's own application
@@ -231,6 +233,7 @@ struct ScenarioResult {
   ScenarioSummary summary;
   std::array<double, 22> theta_final{};
   std::array<double, 22> theta_true{};  ///< the simulated vehicle's parameter vector
+  std::array<double, 6> bias_final{};   ///< disturbance bias b^ at the end (law = "disturbance"; else 0)
   bool depth_logged = false;            ///< [sensors.depth] enabled: `depth` is written as NAME_depth.csv
   bool dvl_logged = false;              ///< [sensors.dvl] enabled: `dvl` is written as NAME_dvl.csv
   std::vector<nav::DepthMeasurement> depth;

@@ -9,6 +9,7 @@
 #include "rov/core/decoupled_model.hpp"
 #include "rov/core/fossen_regressor.hpp"
 #include "rov/core/mrac.hpp"
+#include "rov/core/switched_law.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -65,17 +66,15 @@ BENCHMARK(BM_PaperCase600s)->Arg(1)->Arg(6)->Unit(benchmark::kMillisecond);
 
 // The 6-DOF step of the firmware: Fossen regressor, Euler kinematics, RMA through the
 // allocation, RMD, projection, then allocation and desaturation of the 8 thrusters.
-void BM_SixDofStepWithAllocation(benchmark::State& state) {
-  using Model = rov::core::FossenRegressorModel<double>;
+/// The lawn-mower scenario's vehicle and its 8-thruster allocation (false: skipped with the error).
+bool heavy_allocation(benchmark::State& state, rov::sim::ScenarioSpec& spec,
+                      rov::core::ThrusterAllocator<double, 8>& alloc) {
   using Alloc = rov::core::ThrusterAllocator<double, 8>;
-  using C = rov::core::MracController<Model, rov::core::AllocationSaturation<double, 8>>;
-  rov::sim::ScenarioSpec spec;
   std::string err;
   if (!rov::sim::load_scenario(std::string(ROV_SCENARIO_DIR) + "/lawnmower.toml", spec, err)) {
     state.SkipWithError(err.c_str());
-    return;
+    return false;
   }
-  Alloc alloc;
   Alloc::ConfigMatrix b = Alloc::ConfigMatrix::Zero();
   Alloc::Thrusts lo, hi;
   for (int j = 0; j < 8; ++j) {
@@ -87,8 +86,42 @@ void BM_SixDofStepWithAllocation(benchmark::State& state) {
   }
   if (alloc.configure(b, 8, lo, hi, Alloc::Thrusts::Ones(), 0x3F) != rov::core::AllocationError::kOk) {
     state.SkipWithError("allocation");
-    return;
+    return false;
   }
+  return true;
+}
+
+/// Steps c over 3000 varied samples, each command allocated to the 8 thrusters.
+template <class C>
+void six_dof_step_loop(benchmark::State& state, C& c, rov::core::ThrusterAllocator<double, 8>& alloc) {
+  constexpr int kSamples = 3000;
+  static typename C::Measurement m[kSamples];
+  static typename C::Reference r[kSamples];
+  for (int k = 0; k < kSamples; ++k) {
+    for (int i = 0; i < 6; ++i) {
+      m[k].x(i) = 0.3 * std::sin(0.001 * k + i);
+      m[k].qdot(i) = 0.1 * std::cos(0.001 * k + i);
+      r[k].r(i) = k < kSamples / 2 ? 1.0 : -1.0;
+    }
+  }
+  typename rov::core::ThrusterAllocator<double, 8>::Thrusts f;
+  int k = 0;
+  for (auto _ : state) {
+    auto cmd = c.step(m[k], r[k], 0.02);
+    benchmark::DoNotOptimize(alloc.allocate(cmd.tau, f));
+    benchmark::DoNotOptimize(f);
+    k = k + 1 == kSamples ? 0 : k + 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_SixDofStepWithAllocation(benchmark::State& state) {
+  using Model = rov::core::FossenRegressorModel<double>;
+  using Alloc = rov::core::ThrusterAllocator<double, 8>;
+  using C = rov::core::MracController<Model, rov::core::AllocationSaturation<double, 8>>;
+  rov::sim::ScenarioSpec spec;
+  Alloc alloc;
+  if (!heavy_allocation(state, spec, alloc)) return;
   C::Config cfg;
   cfg.gamma_inv.setConstant(10.0);
   cfg.theta0 = Model::theta_of(spec.vehicle.params);
@@ -102,27 +135,46 @@ void BM_SixDofStepWithAllocation(benchmark::State& state) {
     state.SkipWithError("configure");
     return;
   }
-  constexpr int kSamples = 3000;
-  static C::Measurement m[kSamples];
-  static C::Reference r[kSamples];
-  for (int k = 0; k < kSamples; ++k) {
-    for (int i = 0; i < 6; ++i) {
-      m[k].x(i) = 0.3 * std::sin(0.001 * k + i);
-      m[k].qdot(i) = 0.1 * std::cos(0.001 * k + i);
-      r[k].r(i) = k < kSamples / 2 ? 1.0 : -1.0;
-    }
-  }
-  Alloc::Thrusts f;
-  int k = 0;
-  for (auto _ : state) {
-    auto cmd = c.step(m[k], r[k], 0.02);
-    benchmark::DoNotOptimize(alloc.allocate(cmd.tau, f));
-    benchmark::DoNotOptimize(f);
-    k = k + 1 == kSamples ? 0 : k + 1;
-  }
-  state.SetItemsProcessed(state.iterations());
+  six_dof_step_loop(state, c, alloc);
 }
 BENCHMARK(BM_SixDofStepWithAllocation);
+
+// The same step through the seam the firmware flies (core/switched_law.hpp, [controller] law):
+// Arg 0 the paper's law, 1 the disturbance bias (6 more parameters, B = diag(R^T, I)), 2 the
+// cascaded PID baseline. README "In a current": the ratio of 1 to BM_SixDofStepWithAllocation.
+void BM_SixDofLawStep(benchmark::State& state) {
+  using Model = rov::core::FossenRegressorModel<double>;
+  using Alloc = rov::core::ThrusterAllocator<double, 8>;
+  using C = rov::core::SwitchedLaw<Model, rov::core::AllocationSaturation<double, 8>>;
+  rov::sim::ScenarioSpec spec;
+  Alloc alloc;
+  if (!heavy_allocation(state, spec, alloc)) return;
+  C::Config cfg;
+  cfg.gamma_inv.setConstant(10.0);
+  cfg.theta0 = Model::theta_of(spec.vehicle.params);
+  cfg.rmd_enabled = true;
+  cfg.rma_enabled = true;
+  cfg.projection_enabled = true;
+  cfg.theta_min = -1e3 * C::ParamVec::Ones();
+  cfg.theta_max = 1e3 * C::ParamVec::Ones();
+  if (state.range(0) == 1) {
+    cfg.bias_gamma_inv << 3000.0, 3000.0, 0.0, 20.0, 20.0, 50.0;
+    cfg.bias_min.setConstant(-100.0);
+    cfg.bias_max.setConstant(100.0);
+  }
+  if (state.range(0) == 2) {
+    cfg.pid_law = true;
+    cfg.pid.ki.setConstant(1.0);
+    cfg.pid.kd.setConstant(0.5);
+  }
+  C c(Model{}, rov::core::AllocationSaturation<double, 8>(&alloc));
+  if (c.configure(cfg) != rov::core::ConfigError::kOk) {
+    state.SkipWithError("configure");
+    return;
+  }
+  six_dof_step_loop(state, c, alloc);
+}
+BENCHMARK(BM_SixDofLawStep)->Arg(0)->Arg(1)->Arg(2);
 
 // The whole 6-DOF closed loop (controller, allocation, plant with 8 thruster lags, RK4 at
 // 10 substeps per 20 ms), as a multiple of real time: "x_realtime" = simulated s per wall s.

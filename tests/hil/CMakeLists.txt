@@ -52,6 +52,15 @@ if(TARGET rov_firmware)
            COMMAND ${_hil_py} case_vi --trigger timer --scenario ${PROJECT_SOURCE_DIR}/sim_host/scenarios/hil_case_vi.toml ${_hil_args})
   set_tests_properties(hil_case_vi_timer PROPERTIES LABELS hil_latency SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 300)
 
+  # POSHOLD in a 0.3 m/s current with the shipped law (issue 21): 155 s, label hil_sea, by hand:
+  #   VCAN_RW_DIRS=$PWD tests/vcan/with_vcan.sh --vm -- ctest --test-dir build -L ^hil_sea$ -V
+  add_test(NAME hil_poshold_current
+           COMMAND ${ROV_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_poshold_current.py
+                   --scenario ${CMAKE_CURRENT_SOURCE_DIR}/hil_poshold_current.toml
+                   --rov-sim $<TARGET_FILE:rov_sim> --firmware $<TARGET_FILE:rov_firmware>
+                   --can-scenarios ${PROJECT_SOURCE_DIR}/tests/vcan/can --workdir ${CMAKE_CURRENT_BINARY_DIR}/run)
+  set_tests_properties(hil_poshold_current PROPERTIES LABELS hil_sea SKIP_RETURN_CODE 77 RESOURCE_LOCK vcan0 TIMEOUT 600)
+
   add_test(NAME hil_suite
            COMMAND ${PROJECT_SOURCE_DIR}/tests/vcan/with_vcan.sh --auto -- ${CMAKE_CTEST_COMMAND}
                    --test-dir ${CMAKE_BINARY_DIR} -L ^hil_inner$ --output-on-failure)

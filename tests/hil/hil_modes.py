@@ -88,25 +88,11 @@ def main():
     port = rovtest.free_udp_port()
     dvl_port = rovtest.free_tcp_port()
     out = os.path.join(a.workdir, "modes")
-    fw_cfg = f"""[mavlink]
-bind = "127.0.0.1"
-port = {port}
-[depth]
-device = "{node}"
-surface_pressure_pa = 101325.0
-fluid_density_kg_m3 = 997.0
-[dvl]
-transport = "tcp"
-address = "127.0.0.1"
-port = {dvl_port}
-"""
     def make_run():
         for old in ("hil_modes_pilot.csv", "hil_modes_pilot_rx.csv"):
             if os.path.exists(os.path.join(out, old)):
                 os.remove(os.path.join(out, old))
-        return hil_vcan.Run(a, out, operator=True, dump=False,
-                            sim_args=["--mavlink", f"127.0.0.1:{port}", "--depth-i2c", node, "--dvl",
-                                      f"127.0.0.1:{dvl_port}"], fw_cfg=fw_cfg)
+        return hil_vcan.nav_run(a, out, port, node, dvl_port)
     run, armed, rc_sim, rc_fw, poll, _ = hil_vcan.fly_retrying(make_run, "the modes", poll_period=0.2)
     dur = run.duration()
     check(armed, "the simulator armed the firmware through its command socket")

@@ -952,6 +952,32 @@ def stub_node_or_say():
     return node
 
 
+def nav_fw_cfg(port, node, dvl_port):
+    """The firmware's TOML for a flight on its navigation estimate: MAVLink on 127.0.0.1:port, its
+    Bar30 driver on the i2c-stub node (the simulator's surface pressure and fresh water), its DVL
+    client on the simulated A50's TCP server at dvl_port."""
+    return f"""[mavlink]
+bind = "127.0.0.1"
+port = {port}
+[depth]
+device = "{node}"
+surface_pressure_pa = 101325.0
+fluid_density_kg_m3 = 997.0
+[dvl]
+transport = "tcp"
+address = "127.0.0.1"
+port = {dvl_port}
+"""
+
+
+def nav_run(a, out, port, node, dvl_port):
+    """A Run on the navigation estimate: rov_sim hil with --mavlink, --depth-i2c and --dvl, the
+    firmware with nav_fw_cfg(), the simulator's operator arming it."""
+    return Run(a, out, operator=True, dump=False,
+               sim_args=["--mavlink", f"127.0.0.1:{port}", "--depth-i2c", node, "--dvl", f"127.0.0.1:{dvl_port}"],
+               fw_cfg=nav_fw_cfg(port, node, dvl_port))
+
+
 def fly_retrying(make_run, what, poll_period=None):
     """make_run() -> Run, flown to the end (with a StatusPoller every poll_period s if given) and
     flown once more, never twice, when an emulator stall of >= 3 MRU periods made the firmware

@@ -10,7 +10,8 @@ add_dependencies(rov_tests_sitl rov_sim)
 
 rov_add_gtest(test_scenarios LABEL sitl SOURCES test_scenarios.cpp LIBS rov_sim_lib)
 target_include_directories(test_scenarios PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-target_compile_definitions(test_scenarios PRIVATE ROV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios")
+target_compile_definitions(test_scenarios PRIVATE ROV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/sim_host/scenarios"
+                                                 ROV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_test(NAME rov_sim_campaign COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign.sh $<TARGET_FILE:rov_sim> ${PROJECT_SOURCE_DIR}
                                        --with-plot)

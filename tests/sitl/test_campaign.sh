@@ -89,8 +89,22 @@ check "[ $? -eq 0 ] && grep -q '^usage: rov_sim campaign' '$tmp/out'" "campaign 
 # The shipped CI case (README): every run of every variant completes, one summary row each.
 "$sim" campaign "$src/sim_host/campaigns/sea_small.toml" --out "$tmp/sea" --no-plot >"$tmp/sea.out" 2>"$tmp/sea.err"
 check "[ $? -eq 0 ]" "sea_small.toml failed: $(tail -2 "$tmp/sea.err")"
-check "[ \$(awk -F, 'NR > 1 && \$9 == 1' '$tmp/sea/runs.csv' | wc -l) -eq 16 ]" "sea_small: not 16 completed runs"
-check "[ \$(tail -n +2 '$tmp/sea/summary.csv' | wc -l) -eq 4 ]" "sea_small: not 4 summary rows"
+check "[ \$(awk -F, 'NR > 1 && \$9 == 1' '$tmp/sea/runs.csv' | wc -l) -eq 24 ]" "sea_small: not 24 completed runs"
+check "[ \$(tail -n +2 '$tmp/sea/summary.csv' | wc -l) -eq 6 ]" "sea_small: not 6 summary rows"
+
+# The winner on the same seas (README "In a current"; tests/sitl/compare_laws.py prints every
+# ratio). Station keeping, 4 x 2 min: the firmware's law holds station where the paper's drifts
+# metres downstream (measured 414 x in x, 481 x in y, 253 x in yaw), and stays within 3 x of the
+# PID baseline (measured: the PID 1.8 x tighter in x, even in y and yaw, at 2-5 mm). Lawn-mower,
+# 4 x 200 s: the firmware's law beats the PID in pitch (2.5 x) and yaw (1.7 x); the PID tracks
+# the legs tighter (x 1.2 x, y 2.3 x): the firmware's bias gain is set for the DVL's estimate,
+# not for this ideal position reference. Both bounds below are the measured ratios with margin.
+laws="$src/tests/sitl/compare_laws.py"
+check "python3 '$laws' '$tmp/sea/summary.csv' firmware paper x:50 y:50 yaw:20" "sea_small: firmware against paper"
+check "python3 '$laws' '$tmp/sea/summary.csv' firmware pid x:0.333 y:0.333 yaw:0.333" "sea_small: firmware within 3 x of pid"
+"$sim" campaign "$src/sim_host/campaigns/lawnmower_small.toml" --out "$tmp/lm" --no-plot >"$tmp/lm.out" 2>"$tmp/lm.err"
+check "[ $? -eq 0 ]" "lawnmower_small.toml failed: $(tail -2 "$tmp/lm.err")"
+check "python3 '$laws' '$tmp/lm/summary.csv' firmware pid pitch:1.5 yaw:1.3 x:0.5 y:0.333" "lawnmower_small: firmware against pid"
 
 [ $fail -eq 0 ] && echo "campaign CLI: all checks passed"
 exit $fail

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "firmware_config.hpp"
 #include "fpe_trap.hpp"
 #include "paper.hpp"
 #include "rov/core/allocation.hpp"
@@ -194,6 +195,60 @@ TEST(ScenariosOnEstimate, PositionHoldFor120s) {
   EXPECT_LT(depth_err, 0.12) << "true depth error [m]";
   EXPECT_LT(est_err, 0.03) << "horizontal estimate error [m]";
   EXPECT_LT(max_std, 0.5) << "the filter's horizontal std [m]";
+}
+
+// The law rov_firmware.toml ships, on the estimate in a 0.3 m/s current (poshold_nav_current.toml,
+// README "In a current"): the file's [controller] is the firmware's (but dofs), and it holds.
+// The run: the estimate valid from the first report on, horizontal RMS 2.3 cm after 30 s, largest
+// 13.4 cm (the start, before b^ has learnt the current), depth within 21.8 cm (the 2 % heavier
+// vehicle sinking until W - B is learnt), roll within 4.2 deg. Bounds about 1.5-2 times that. The
+// tuning's gains (controllers/disturbance.toml) lose the estimate on this scenario within 90 s.
+TEST(ScenariosOnEstimate, FirmwareLawHoldsPositionInACurrent) {
+  rov::fw::FirmwareConfig fw;
+  std::string err;
+  ASSERT_TRUE(rov::fw::load_firmware_config(std::string(ROV_SOURCE_DIR) + "/firmware/rov_firmware.toml", fw, err))
+      << err;
+  const NavRun r = fly_on_estimate("poshold_nav_current");
+  const auto& a = fw.controller;
+  const auto& b = r.spec.controller;
+  EXPECT_EQ(a.law, rov::config::Law::kDisturbance);
+  EXPECT_EQ(a.law, b.law);
+  EXPECT_EQ(a.omega0, b.omega0);
+  EXPECT_EQ(a.lambda, b.lambda);
+  EXPECT_EQ(a.gamma_inv, b.gamma_inv);
+  EXPECT_EQ(a.bias_gamma_inv, b.bias_gamma_inv);
+  EXPECT_EQ(a.sigma_1_s, b.sigma_1_s);
+  EXPECT_EQ(a.gate_s_max, b.gate_s_max);
+  EXPECT_EQ(a.rmd, b.rmd);
+  EXPECT_EQ(a.bias_force_max_n, b.bias_force_max_n);
+  const std::size_t it = r.col("t"), ix = r.col("x"), iy = r.col("y"), iz = r.col("z"), iphi = r.col("phi"),
+                    iv = r.col("nav_valid");
+  ASSERT_LT(iv, r.res.columns.size());
+  double sum2 = 0.0, worst = 0.0, depth_err = 0.0, roll = 0.0;
+  long n = 0, invalid = 0;
+  for (const auto& row : r.res.rows) {
+    if (row[it] < 1.0) continue;
+    const double h = std::hypot(row[ix], row[iy]);
+    worst = std::max(worst, h);
+    depth_err = std::max(depth_err, std::fabs(row[iz] - 2.0));
+    roll = std::max(roll, std::fabs(row[iphi]));
+    if (row[iv] != 3.0) ++invalid;
+    if (row[it] >= 30.0) {
+      sum2 += h * h;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0);
+  const double rms = std::sqrt(sum2 / static_cast<double>(n));
+  std::printf(
+      "MEASURED poshold_nav_current: horizontal RMS %.4f m after 30 s, largest %.4f m, depth error %.4f m, "
+      "roll %.2f deg\n",
+      rms, worst, depth_err, roll * 180.0 / M_PI);
+  EXPECT_EQ(invalid, 0) << "the estimate stayed valid throughout";
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(worst, 0.25);
+  EXPECT_LT(depth_err, 0.35);
+  EXPECT_LT(roll, 8.0 * M_PI / 180.0);
 }
 
 // The lawn-mower on the estimate (lawnmower_nav.toml: the DVL with a 1 % scale error).

@@ -1,7 +1,7 @@
 # Core (controller algorithm), HAL glue and simulator pieces against closed-form answers.
 rov_add_gtest(test_core LABEL unit
   SOURCES core/test_reference_model.cpp core/test_rmd_filter.cpp core/test_mrac.cpp core/test_angle.cpp
-          core/test_six_dof.cpp
+          core/test_six_dof.cpp core/test_disturbance.cpp
   LIBS rov_core)
 target_compile_definitions(test_core PRIVATE EIGEN_NO_MALLOC)
 

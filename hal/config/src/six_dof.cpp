@@ -16,8 +16,18 @@ void copy_to(const std::vector<double>& v, std::array<double, N>& a) {
 void read_controller(TomlReader& r, const toml::table& c, const std::string& prefix, const std::string& file,
                      const VehicleDescription& vehicle, ControllerSettings& s) {
   r.only_keys(c, prefix,
-              {"dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s", "rma", "normalize",
-               "projection", "gamma_inv", "initial_estimate", "robust", "gate"});
+              {"law", "bias", "pid", "dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s",
+               "rma", "normalize", "projection", "gamma_inv", "initial_estimate", "robust", "gate"});
+  const std::string law = r.string(c, prefix, "law", std::string("paper"));
+  if (law == "paper") {
+    s.law = Law::kPaper;
+  } else if (law == "disturbance") {
+    s.law = Law::kDisturbance;
+  } else if (law == "pid") {
+    s.law = Law::kPid;
+  } else if (r.ok()) {
+    r.fail(c.get("law"), prefix + ".law", "unknown law '" + law + "' (paper, disturbance, pid)");
+  }
   const auto dofs = r.strings(c, prefix, "dofs", std::nullopt);
   s.dof_mask = 0;
   for (const auto& d : dofs) {
@@ -41,7 +51,7 @@ void read_controller(TomlReader& r, const toml::table& c, const std::string& pre
   s.rma = r.boolean(c, prefix, "rma", false);
   s.normalize = r.boolean(c, prefix, "normalize", true);
   s.projection = r.boolean(c, prefix, "projection", false);
-  if (const toml::table* g = r.table(c, prefix, "gamma_inv", true)) {
+  if (const toml::table* g = r.table(c, prefix, "gamma_inv", s.law != Law::kPid)) {
     const std::string pre = prefix + ".gamma_inv";
     r.only_keys(*g, pre, {"mass", "linear_damping", "quadratic_damping", "net_weight", "restoring_moment"});
     const auto m = r.numbers(*g, pre, "mass", 6, std::nullopt, 0.0, 1e9);
@@ -66,11 +76,39 @@ void read_controller(TomlReader& r, const toml::table& c, const std::string& pre
   }
   if (const toml::table* g = r.ok() ? r.table(c, prefix, "gate", false) : nullptr) {
     const std::string pre = prefix + ".gate";
-    r.only_keys(*g, pre, {"s_max", "window_s", "min_depth_m", "min_desat_scale"});
+    r.only_keys(*g, pre, {"s_max", "window_s", "max_hold_s", "min_depth_m", "min_desat_scale"});
     copy_to(r.numbers(*g, pre, "s_max", 6, std::vector<double>(6, 0.0), 0.0, 100.0), s.gate_s_max);
     s.gate_window_s = r.number(*g, pre, "window_s", s.gate_window_s, 0.02, 60.0);
+    s.gate_max_hold_s = r.number(*g, pre, "max_hold_s", 0.0, 0.0, 3600.0);
     s.gate_min_depth_m = r.number(*g, pre, "min_depth_m", 0.0, 0.0, 1000.0);
     s.gate_min_desat_scale = r.number(*g, pre, "min_desat_scale", 0.0, 0.0, 1.0);
+  }
+  if (const toml::table* b = r.ok() ? r.table(c, prefix, "bias", false) : nullptr) {
+    const std::string pre = prefix + ".bias";
+    if (s.law != Law::kDisturbance) r.fail(c.get("bias"), pre, "needs law = \"disturbance\"");
+    r.only_keys(*b, pre, {"gamma_force", "gamma_moment", "force_max_n", "moment_max_n_m"});
+    const auto f = r.numbers(*b, pre, "gamma_force", 3, std::nullopt, 0.0, 1e9);
+    const auto m = r.numbers(*b, pre, "gamma_moment", 3, std::nullopt, 0.0, 1e9);
+    for (std::size_t i = 0; i < 3 && i < f.size() && i < m.size(); ++i) {
+      s.bias_gamma_inv[i] = f[i];
+      s.bias_gamma_inv[3 + i] = m[i];
+    }
+    s.bias_force_max_n = r.number(*b, pre, "force_max_n", s.bias_force_max_n, 0.0, 1e4);
+    s.bias_moment_max_n_m = r.number(*b, pre, "moment_max_n_m", s.bias_moment_max_n_m, 0.0, 1e3);
+  } else if (r.ok() && s.law == Law::kDisturbance) {
+    r.fail(nullptr, prefix + ".bias", "law = \"disturbance\" needs a [" + prefix + ".bias] table");
+  }
+  if (const toml::table* p = r.ok() ? r.table(c, prefix, "pid", s.law == Law::kPid) : nullptr) {
+    const std::string pre = prefix + ".pid";
+    if (s.law != Law::kPid) r.fail(c.get("pid"), pre, "needs law = \"pid\"");
+    r.only_keys(*p, pre, {"kp_outer", "outer_limit", "kp", "ki", "kd", "imax", "d_filter_hz"});
+    copy_to(r.numbers(*p, pre, "kp_outer", 6, std::nullopt, 0.0, 1e3), s.pid_kp_outer);
+    copy_to(r.numbers(*p, pre, "outer_limit", 6, std::nullopt, 0.0, 1e3), s.pid_outer_limit);
+    copy_to(r.numbers(*p, pre, "kp", 6, std::nullopt, 0.0, 1e6), s.pid_kp);
+    copy_to(r.numbers(*p, pre, "ki", 6, std::nullopt, 0.0, 1e6), s.pid_ki);
+    copy_to(r.numbers(*p, pre, "kd", 6, std::nullopt, 0.0, 1e6), s.pid_kd);
+    copy_to(r.numbers(*p, pre, "imax", 6, std::nullopt, 0.0, 1e4), s.pid_imax);
+    s.pid_d_filter_hz = r.number(*p, pre, "d_filter_hz", 5.0, 0.1, 100.0);
   }
   s.estimate = vehicle;
   if (const toml::table* e = r.table(c, prefix, "initial_estimate", false)) {
@@ -118,6 +156,26 @@ SixDofController::Config make_controller_config(const ControllerSettings& s, dou
   for (int i = 0; i < 6; ++i) cfg.dead_zone(i) = s.dead_zone[static_cast<std::size_t>(i)];
   for (int i = 0; i < 6; ++i) cfg.gate_s_max(i) = s.gate_s_max[static_cast<std::size_t>(i)];
   cfg.gate_window_s = s.gate_window_s;
+  cfg.gate_max_hold_s = s.gate_max_hold_s;
+  cfg.pid_law = s.law == Law::kPid;
+  for (int i = 0; i < 6; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    cfg.pid.kp_outer(i) = s.pid_kp_outer[k];
+    cfg.pid.outer_limit(i) = s.pid_outer_limit[k];
+    cfg.pid.kp(i) = s.pid_kp[k];
+    cfg.pid.ki(i) = s.pid_ki[k];
+    cfg.pid.kd(i) = s.pid_kd[k];
+    cfg.pid.imax(i) = s.pid_imax[k];
+  }
+  cfg.pid.d_filter_hz = s.pid_d_filter_hz;
+  if (s.law == Law::kDisturbance) {
+    for (int i = 0; i < 6; ++i) {
+      const double lim = i < 3 ? s.bias_force_max_n : s.bias_moment_max_n_m;
+      cfg.bias_gamma_inv(i) = s.bias_gamma_inv[static_cast<std::size_t>(i)];
+      cfg.bias_min(i) = -lim;
+      cfg.bias_max(i) = lim;
+    }
+  }
   for (int j = 0; j < 6; ++j) {
     cfg.theta_min(j) = 0.25 * cfg.theta0(j);
     cfg.theta_max(j) = 4.0 * cfg.theta0(j);

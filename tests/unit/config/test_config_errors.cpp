@@ -212,6 +212,18 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"esc window", "[[setpoint]]\nt_s = 0.0",
                 "[sensors.esc]\nfollow_window_s = 0.0\n[[setpoint]]\nt_s = 0.0", "sensors.esc.follow_window_s",
                 "out of range"},
+        BadCase{"unknown law", "rma = true", "rma = true\nlaw = \"lqr\"", "controller.law", "unknown law 'lqr'"},
+        BadCase{"bias without its law", "[controller.initial_estimate]",
+                "[controller.bias]\ngamma_force = [1.0, 1.0, 0.0]\ngamma_moment = [0.0, 0.0, 1.0]\n"
+                "[controller.initial_estimate]",
+                "controller.bias", "needs law = \"disturbance\""},
+        BadCase{"bias gain negative", "projection = true\n",
+                "projection = true\nlaw = \"disturbance\"\n[controller.bias]\ngamma_force = [1.0, -1.0, 0.0]\n"
+                "gamma_moment = [0.0, 0.0, 1.0]\n",
+                "controller.bias.gamma_force", "out of range"},
+        BadCase{"pid gains missing", "projection = true\n",
+                "projection = true\nlaw = \"pid\"\n[controller.pid]\nkp_outer = [1.0, 1.0]\n",
+                "controller.pid.kp_outer", "6"},
         BadCase{"stuck no such esc", "[[setpoint]]\nt_s = 0.0",
                 "[[fault]]\nesc = 9\nkind = \"esc_stuck\"\nt_s = 1.0\nthrust_n = 5.0\n[sensors.esc]\n"
                 "[[setpoint]]\nt_s = 0.0",
@@ -247,6 +259,45 @@ TEST(ScenarioFile, EnvironmentAndRobustTablesAreRead) {
   EXPECT_FALSE(s.current.any());
   EXPECT_FALSE(s.motion_noise.any());
   EXPECT_EQ(s.thruster_spread.gain_std, 0.0);
+}
+
+TEST(ScenarioFile, LawTablesAreRead) {
+  rov::sim::ScenarioSpec s;
+  std::string err;
+  TempDir d;
+  const std::string base = replace(read(kScenarios + "/lawnmower.toml"), "../vehicles/bluerov2_heavy.toml", kVehicle);
+  ASSERT_TRUE(rov::sim::load_scenario(d.write("p.toml", base), s, err)) << err;
+  EXPECT_EQ(s.controller.law, rov::config::Law::kPaper) << "the paper's law unless configured";
+  auto cfg = rov::config::make_controller_config(s.controller, s.dt_s);
+  EXPECT_TRUE((cfg.bias_gamma_inv.array() == 0.0).all());
+  EXPECT_FALSE(cfg.pid_law);
+  std::string text =
+      replace(base, "projection = true\n",
+              "projection = true\nlaw = \"disturbance\"\n[controller.bias]\ngamma_force = [3000.0, 2000.0, 0.0]\n"
+              "gamma_moment = [20.0, 10.0, 50.0]\nforce_max_n = 60.0\nmoment_max_n_m = 6.0\n");
+  ASSERT_TRUE(rov::sim::load_scenario(d.write("d.toml", text), s, err)) << err;
+  EXPECT_EQ(s.controller.law, rov::config::Law::kDisturbance);
+  cfg = rov::config::make_controller_config(s.controller, s.dt_s);
+  EXPECT_DOUBLE_EQ(cfg.bias_gamma_inv(0), 3000.0);
+  EXPECT_DOUBLE_EQ(cfg.bias_gamma_inv(1), 2000.0);
+  EXPECT_DOUBLE_EQ(cfg.bias_gamma_inv(2), 0.0);
+  EXPECT_DOUBLE_EQ(cfg.bias_gamma_inv(5), 50.0);
+  EXPECT_DOUBLE_EQ(cfg.bias_max(0), 60.0);
+  EXPECT_DOUBLE_EQ(cfg.bias_min(4), -6.0);
+  text = replace(base, "projection = true\n",
+                 "projection = true\nlaw = \"pid\"\n[controller.pid]\nkp_outer = [1.0, 1.0, 1.0, 2.0, 2.0, 2.0]\n"
+                 "outer_limit = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\nkp = [100.0, 100.0, 160.0, 2.0, 2.0, 3.0]\n"
+                 "ki = [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]\nkd = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]\n"
+                 "imax = [40.0, 40.0, 40.0, 4.0, 4.0, 4.0]\n");
+  ASSERT_TRUE(rov::sim::load_scenario(d.write("q.toml", text), s, err)) << err;
+  cfg = rov::config::make_controller_config(s.controller, s.dt_s);
+  EXPECT_TRUE(cfg.pid_law);
+  EXPECT_DOUBLE_EQ(cfg.pid.kp(2), 160.0);
+  EXPECT_DOUBLE_EQ(cfg.pid.kp_outer(3), 2.0);
+  EXPECT_DOUBLE_EQ(cfg.pid.d_filter_hz, 5.0);
+  rov::config::SixDofController c;
+  EXPECT_EQ(c.configure(cfg), rov::core::ConfigError::kOk);
+  EXPECT_TRUE(c.pid_law());
 }
 
 TEST(ScenarioFile, EscTableAndStuckFaultsAreRead) {

@@ -340,14 +340,21 @@ TEST(FirmwareApp, FrozenMruDisarmsAtOnceAndRefusesArming) {
 }
 
 // A wind-up episode (the probe of issue 12: an MRU that did not respond to thrust, roll held
-// at +10 deg) no longer carries into the next arm: the shipped [controller.gate] holds the
+// at +10 deg) no longer carries into the next arm: a [controller.gate] error gate holds the
 // estimates once the error has stayed large for window_s, and they change by a fraction of
-// what the ungated law winds up; re-armed, the controller adapts again.
+// what the ungated law winds up; re-armed, the controller adapts again. The shipped file has
+// the error gate off with its disturbance law (rov_firmware.toml says why); the gate is set
+// here as a user who flies with it would: s_max 0.5 rad/s on the attitude (a 5.7 deg error
+// held, lambda 5 rad/s), 2 s.
 TEST(FirmwareApp, AWindUpEpisodeDoesNotCarryIntoTheNextArm) {
   auto episode = [](bool gate) {
     Rig r;
-    if (!gate) {
+    if (gate) {
+      r.cfg.controller.gate_s_max = {1.5, 1.5, 0.3, 0.5, 0.5, 0.5};
+    } else {
       r.cfg.controller.gate_s_max.fill(0.0);
+    }
+    {
       r.app = std::make_unique<rov::fw::FirmwareApp>(r.cfg, r.mru, r.bus, &r.bus, nullptr, nullptr);
       EXPECT_EQ(r.app->init(r.now), "");
     }
@@ -459,10 +466,11 @@ TEST(FirmwareApp, AnEscThatReportsButDoesNotFollowIsMarkedFailedAndLeftOutOfTheA
   r.arm_and_turn(50);
   ASSERT_FALSE(::testing::Test::HasFailure());
   EXPECT_EQ(r.app->supervisor().failed_mask(), 0U) << "ESCs that follow (the fake's rpm model) are never judged";
-  // Thruster 2's ESC keeps reporting, at 2053 rpm whatever it is commanded (15 N on the
-  // simulator's telemetry model): the rpm predicted for its command is far from it.
+  // Thruster 2's ESC keeps reporting, at -2053 rpm (15 N reverse on the simulator's telemetry
+  // model) whatever it is commanded: the turn commands it forward, so the rpm predicted for its
+  // command is far from it (a stuck forward rpm can sit inside the band of a forward command).
   r.bus.stuck_mask = 0b10;
-  r.bus.escs[1].rpm = 2053;
+  r.bus.escs[1].rpm = -2053;
   const std::int64_t from = r.now;
   int cycles = 0;
   while (r.app->supervisor().failed_mask() == 0U && cycles < 200) {
@@ -472,7 +480,7 @@ TEST(FirmwareApp, AnEscThatReportsButDoesNotFollowIsMarkedFailedAndLeftOutOfTheA
   const double detected_s = static_cast<double>(r.now - from) * 1e-9;
   EXPECT_EQ(r.app->supervisor().failed_mask(), 0b10U);
   // follow_window_s 0.5 of the shipped configuration, plus the cycles where the command
-  // happened to predict an rpm near 2053 (the score only grows outside the band).
+  // happened to predict an rpm near -2053 (the score only grows outside the band).
   EXPECT_GE(detected_s, 0.5 - 1e-9);
   EXPECT_LE(detected_s, 1.5);
   EXPECT_NE(r.app->supervisor().active() & rov::fw::kAlarmEscNotFollowing, 0U);
@@ -485,7 +493,7 @@ TEST(FirmwareApp, AnEscThatReportsButDoesNotFollowIsMarkedFailedAndLeftOutOfTheA
   for (int k = 0; k < 5; ++k) r.tick();
   EXPECT_EQ(r.bus.last.thrust[1], 0.0) << "the failed thruster gets no share";
   EXPECT_GT(r.bus.max_abs(), 0.0) << "the others keep the heading";
-  EXPECT_NE(r.cmd("status").find("esc2=not_following,rpm=2053"), std::string::npos) << r.reply;
+  EXPECT_NE(r.cmd("status").find("esc2=not_following,rpm=-2053"), std::string::npos) << r.reply;
   EXPECT_NE(r.cmd("status").find("alarms=esc_not_following"), std::string::npos) << r.reply;
   // Still stuck: `clear` puts it back, and it is judged again and failed again.
   EXPECT_EQ(r.cmd("clear"), "ok cleared");

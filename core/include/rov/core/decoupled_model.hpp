@@ -36,6 +36,9 @@ class DecoupledModel {
 
   [[nodiscard]] static Kinematics kinematics(const Vec& /*x*/, const Vec& /*qdot*/) { return Kinematics{}; }
 
+  /// Bias regressor of the disturbance bias (core/mrac.hpp): one generalized force per DOF, B = I.
+  static void bias_regressor(const Kinematics& /*kin*/, Eigen::Matrix<S, N, N>& b) { b.setIdentity(); }
+
   /// Phi(x, q', a_q) such that Phi theta = M a_q + n(x, q'), eqs (16), (18), (48).
   static void regressor(const Vec& /*x*/, const Vec& qdot, const Vec& a_q, Regressor& phi) {
     phi.setZero();

@@ -5,6 +5,7 @@
 // fault that lasted a single cycle is still visible to the supervisor afterwards.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace rov::core {
@@ -51,7 +52,23 @@ enum class ConfigError : std::uint8_t {
   kDtMaxNotPositive,     ///< dt_max <= 0
   kDofMask,              ///< no DOF controlled, or a bit beyond the model's DOFs
   kRobustNegative,       ///< a sigma, e-modification, dead-zone or gate value is negative (gate window <= 0)
+  kPidGainNegative,      ///< a PID gain, limit or integrator bound is negative, or its D filter <= 0
 };
+
+/// The input guards every control law's step applies before it computes anything: dt in
+/// (0, dt_max], a finite measurement (x, q') and reference r. Sets the faults seen in f.
+template <class S, class Vx, class Vq, class Vr>
+void check_step_inputs(S dt_s, S dt_max_s, const Vx& x, const Vq& qdot, const Vr& r, FaultSet& f) {
+  if (!std::isfinite(dt_s)) {
+    f.set(Fault::kDtNonFinite);
+  } else if (!(dt_s > S(0))) {
+    f.set(Fault::kDtNonPositive);
+  } else if (dt_s > dt_max_s) {
+    f.set(Fault::kDtTooLarge);
+  }
+  if (!x.allFinite() || !qdot.allFinite()) f.set(Fault::kMeasurementNonFinite);
+  if (!r.allFinite()) f.set(Fault::kReferenceNonFinite);
+}
 
 /// A short, stable, human-readable name for a ConfigError (no allocation).
 constexpr const char* to_string(ConfigError e) {
@@ -80,6 +97,8 @@ constexpr const char* to_string(ConfigError e) {
       return "controlled DOFs: none set, or one the model does not have";
     case ConfigError::kRobustNegative:
       return "sigma, e-modification, dead-zone and gate values must be >= 0, gate window > 0";
+    case ConfigError::kPidGainNegative:
+      return "PID gains, limits and IMAX must be >= 0, the D filter > 0";
   }
   return "unknown";
 }

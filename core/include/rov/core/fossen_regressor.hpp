@@ -99,6 +99,17 @@ class FossenRegressorModel {
     phi(5, by) = -sth;
   }
 
+  /// Bias regressor B of the disturbance bias (core/mrac.hpp): b^ = (f_n, f_e, f_d, m_x, m_y, m_z),
+  /// an earth-fixed force [N] (NED) and a body moment [N m]; tau_bias = B b^ with
+  /// B = diag(R(Theta)^T, I_3): the force rotated into the body force rows (R body-to-NED, eq 2),
+  /// the moment as it is. A current's drag on a vehicle holding station is constant in the earth
+  /// frame whatever the heading; the moment rows take what the restoring columns do not explain.
+  static void bias_regressor(const Kinematics& kin, Eigen::Matrix<S, 6, 6>& b) {
+    b.setZero();
+    b.template topLeftCorner<3, 3>() = kin.rotation().transpose();
+    b.template bottomRightCorner<3, 3>().setIdentity();
+  }
+
   /// The parameter vector of a vehicle (its r_g enters only the restoring moments).
   static ParamVec theta_of(const VehicleParams<S>& v) {
     ParamVec th = ParamVec::Zero();

@@ -35,7 +35,9 @@
 //      the estimates held while the vehicle cannot respond as the model says: when some
 //      controlled DOF's |s_i| has stayed above gate_s_max_i for gate_window_s (held, resting
 //      on the seabed, an MRU misaligned: the error does not come down whatever is commanded),
-//      until every |s_i| is back below half of gate_s_max_i; and while the owner says so
+//      until every |s_i| is back below half of gate_s_max_i or it has been closed for
+//      gate_max_hold_s (then it reopens and may close again; estimates that themselves hold the
+//      error large would otherwise stay frozen); and while the owner says so
 //      (set_adaptation_enabled(false): the firmware's depth and saturation gates);
 //      the leakage pulls toward the prior theta0 (Ioannou and Sun's theta* form) and acts
 //      on the parameters this step adapts (nonzero gain and nonzero column of the active
@@ -46,6 +48,19 @@
 //      can reason about;
 //   9. the reference model is propagated exactly to k+1 with the f_a of this step.
 // The command of sample k uses theta^_k (the estimate before this step's update).
+//
+// Disturbance bias (issue 21; off unless Config::bias_gamma_inv has a nonzero entry): the
+// paper's Phi has no column for a persistent force, so a current is explained by whatever
+// column correlates with the error. N bias parameters b^ extend the regressor, in the same
+// linear-in-the-parameters form: tau = Phi theta^ + B(x) b^ with B the model's bias
+// regressor (Model::bias_regressor; for the 6-DOF model an earth-fixed force through R^T into
+// the body force rows and a body moment, core/fossen_regressor.hpp). The augmented regressor
+// [Phi B] and parameter vector [theta; b] satisfy every step above unchanged: the update law
+// (28) on the augmented vector is theta^' as before and b^' = -Gamma_b^-1 B^T J^-1 s, with the
+// normalization over the active part of [Phi B], so the Lyapunov function (24)-(29) with the
+// augmented Gamma holds as in the paper. b^ has its own bounds (projection as theta^'s) and is
+// not leaked by sigma/e-modification (its prior is zero, a current is not a model error); it
+// is part of one dive, not of the vehicle: reset() zeroes it, set_estimate() leaves it alone.
 #pragma once
 
 #include <Eigen/Core>
@@ -69,6 +84,7 @@ class MracController {
   using ParamVec = Eigen::Matrix<S, P, 1>;
   using Regressor = Eigen::Matrix<S, N, P>;
   static constexpr std::uint32_t kAllDofs = (1U << N) - 1U;
+  using BiasRegressor = Eigen::Matrix<S, N, N>;
 
   struct Config {
     Vec omega0_rad_s = Vec::Constant(S(0.25));  ///< reference-model natural frequency, eq (34)
@@ -96,6 +112,14 @@ class MracController {
     /// Adaptation gate: |s_i| above this for gate_window_s holds the estimates [m/s, rad/s]; 0 = off.
     Vec gate_s_max = Vec::Zero();
     S gate_window_s = S(1);  ///< [s]
+    /// A gate closed this long reopens (its timers restart), so estimates that themselves hold the
+    /// error large are not frozen for good; 0 = only when every |s_i| < gate_s_max_i / 2 [s].
+    S gate_max_hold_s = S(0);
+
+    // Disturbance bias (file comment), zero gain = off.
+    Vec bias_gamma_inv = Vec::Zero();       ///< diagonal of Gamma_b^-1 [N or N m per unit of B^T J^-1 s, per s]
+    Vec bias_min = Vec::Constant(S(-1e6));  ///< projection bounds of b^ [N, N m]
+    Vec bias_max = Vec::Constant(S(1e6));
 
     /// Bit i set: DOF i is controlled. An uncontrolled DOF gets no reference model, no
     /// command (tau_i = 0) and its row of Phi takes no part in the adaptation.
@@ -146,6 +170,7 @@ class MracController {
     }
     cfg_ = cfg;
     leakage_ = (cfg.sigma_1_s.array() > S(0)).any() || cfg.e_mod_nu > S(0);
+    bias_on_ = (cfg.bias_gamma_inv.array() > S(0)).any();
     active_mask_ = cfg.controlled_mask;
     for (int i = 0; i < N; ++i) {
       ref_[i].set_parameters(cfg.omega0_rad_s(i), cfg.zeta(i));
@@ -160,6 +185,7 @@ class MracController {
   /// the next measurement. Latched faults are kept (clear_faults() clears them).
   void reset() {
     theta_hat_ = cfg_.theta0;
+    bias_hat_.setZero();
     started_ = false;
     for (int i = 0; i < N; ++i) {
       rmd_[i].reset();
@@ -170,6 +196,7 @@ class MracController {
     tau_first_.setZero();
     over_s_.setZero();
     gate_closed_ = false;
+    closed_s_ = S(0);
   }
 
   /// External adaptation gate (the owner's: depth, saturation). false: estimates held.
@@ -192,6 +219,18 @@ class MracController {
     return true;
   }
 
+  /// Replaces the bias estimate b^ (tests, or a current known at the start of a dive). Refused
+  /// (false) when not finite or, with projection on, outside [bias_min, bias_max].
+  bool set_bias(const Vec& b) {
+    if (!b.allFinite()) return false;
+    if (cfg_.projection_enabled &&
+        ((b.array() < cfg_.bias_min.array()).any() || (b.array() > cfg_.bias_max.array()).any())) {
+      return false;
+    }
+    bias_hat_ = b;
+    return true;
+  }
+
   /// Restarts the reference model (from the next measurement) and the RMD filters but keeps
   /// the parameter estimates: what a vehicle does when it is re-armed.
   void restart_reference() {
@@ -202,6 +241,7 @@ class MracController {
     f_a_.setOnes();
     over_s_.setZero();
     gate_closed_ = false;
+    closed_s_ = S(0);
   }
 
   Command step(const Measurement& m, const Reference& ref, S dt_s) {
@@ -211,19 +251,7 @@ class MracController {
       return refuse(out);
     }
     // 1. Guards. Nothing below runs on garbage.
-    if (!std::isfinite(dt_s)) {
-      out.faults.set(Fault::kDtNonFinite);
-    } else if (!(dt_s > S(0))) {
-      out.faults.set(Fault::kDtNonPositive);
-    } else if (dt_s > cfg_.dt_max_s) {
-      out.faults.set(Fault::kDtTooLarge);
-    }
-    if (!m.x.allFinite() || !m.qdot.allFinite()) {
-      out.faults.set(Fault::kMeasurementNonFinite);
-    }
-    if (!ref.r.allFinite()) {
-      out.faults.set(Fault::kReferenceNonFinite);
-    }
+    check_step_inputs(dt_s, cfg_.dt_max_s, m.x, m.qdot, ref.r, out.faults);
     const auto kin = model_.kinematics(m.x, m.qdot);
     if (!kin.regular()) {
       out.faults.set(Fault::kKinematicsSingular);
@@ -261,7 +289,9 @@ class MracController {
     // 2.-5. First pass with f_a = 1.
     f_a_.setOnes();
     Regressor phi;
-    Vec tau = command_for(m, kin, ref, feedback, phi);
+    BiasRegressor bias_phi;
+    if (bias_on_) model_.bias_regressor(kin, bias_phi);
+    Vec tau = command_for(m, kin, ref, feedback, bias_phi, phi);
     tau_first_ = tau;
 
     // 6. RMA, eq (33), acting in this step.
@@ -275,7 +305,7 @@ class MracController {
         adjusted = adjusted || f_a_(i) < S(1);
       }
       if (adjusted) {
-        tau = command_for(m, kin, ref, feedback, phi);
+        tau = command_for(m, kin, ref, feedback, bias_phi, phi);
       }
     }
     if (!tau.allFinite()) {
@@ -317,11 +347,15 @@ class MracController {
     }
     if (!gate_configured) {
       gate_closed_ = false;
+    } else if (gate_closed_ && cfg_.gate_max_hold_s > S(0) && closed_s_ >= cfg_.gate_max_hold_s) {
+      gate_closed_ = false;  // retry: adapt for gate_window_s at least before it can close again
+      over_s_.setZero();
     } else if (any_over) {
       gate_closed_ = true;
     } else if (gate_closed_ && all_below_half) {
       gate_closed_ = false;
     }
+    closed_s_ = gate_closed_ ? closed_s_ + dt_s : S(0);
     adapted_ = adapt_external_ && !gate_closed_;
 
     // 8. Update law (28) / (44) / (49) with the Section 5 normalization. Only the active
@@ -342,10 +376,24 @@ class MracController {
     }
     const Vec& s_vehicle = kin.error_to_vehicle(s_dz);
     ParamVec theta_dot = -cfg_.gamma_inv.cwiseProduct(phi.transpose() * s_vehicle);
-    if (cfg_.normalize) {
-      theta_dot /= (S(1) + phi.squaredNorm());
+    Vec bias_dot = Vec::Zero();
+    if (bias_on_) {
+      // The active part of B: rows of controlled DOFs, components with a nonzero gain.
+      for (int i = 0; i < N; ++i) {
+        if (!controlled(i)) bias_phi.row(i).setZero();
+        if (!(cfg_.bias_gamma_inv(i) > S(0))) bias_phi.col(i).setZero();
+      }
+      bias_dot = -cfg_.bias_gamma_inv.cwiseProduct(bias_phi.transpose() * s_vehicle);
     }
-    if (!adapted_) theta_dot.setZero();
+    if (cfg_.normalize) {
+      const S norm = S(1) + phi.squaredNorm() + (bias_on_ ? bias_phi.squaredNorm() : S(0));
+      theta_dot /= norm;
+      bias_dot /= norm;
+    }
+    if (!adapted_) {
+      theta_dot.setZero();
+      bias_dot.setZero();
+    }
     ParamVec next = theta_hat_ + dt_s * theta_dot;
     if (leakage_ && adapted_) {
       const S s_norm = cfg_.e_mod_nu > S(0) ? s_vehicle.norm() : S(0);
@@ -359,8 +407,14 @@ class MracController {
     if (cfg_.projection_enabled) {
       next = next.cwiseMax(cfg_.theta_min).cwiseMin(cfg_.theta_max);
     }
-    if (next.allFinite()) {
+    Vec bias_next = bias_hat_;
+    if (bias_on_) {
+      bias_next += dt_s * bias_dot;
+      if (cfg_.projection_enabled) bias_next = bias_next.cwiseMax(cfg_.bias_min).cwiseMin(cfg_.bias_max);
+    }
+    if (next.allFinite() && bias_next.allFinite()) {
       theta_hat_ = next;
+      bias_hat_ = bias_next;
     } else {
       out.faults.set(Fault::kEstimateNonFinite);  // keep the last finite estimate
       latched_.merge(out.faults);
@@ -378,6 +432,8 @@ class MracController {
 
   [[nodiscard]] const Config& config() const { return cfg_; }
   [[nodiscard]] const ParamVec& theta_hat() const { return theta_hat_; }
+  /// Disturbance bias estimate b^ (zero while the bias is off) [N, N m; see Model::bias_regressor].
+  [[nodiscard]] const Vec& bias_hat() const { return bias_hat_; }
   /// Reference-model state x_d, x_d' that the last step tracked [m, rad; m/s, rad/s].
   [[nodiscard]] const Vec& x_d() const { return x_d_step_; }
   [[nodiscard]] const Vec& xdot_d() const { return xdot_d_step_; }
@@ -400,17 +456,21 @@ class MracController {
         !c.theta0.allFinite() || !c.rmd_t_m_s.allFinite() || !c.rmd_t_n_s.allFinite() || !c.rma_tau_max.allFinite() ||
         !c.theta_min.allFinite() || !c.theta_max.allFinite() || !std::isfinite(c.dt_max_s) ||
         !std::isfinite(c.dt_nominal_s) || !c.sigma_1_s.allFinite() || !std::isfinite(c.e_mod_nu) ||
-        !c.dead_zone.allFinite() || !c.gate_s_max.allFinite() || !std::isfinite(c.gate_window_s)) {
+        !c.dead_zone.allFinite() || !c.gate_s_max.allFinite() || !std::isfinite(c.gate_window_s) ||
+        !c.bias_gamma_inv.allFinite() || !c.bias_min.allFinite() || !c.bias_max.allFinite() ||
+        !std::isfinite(c.gate_max_hold_s)) {
       return ConfigError::kNonFinite;
     }
     if ((c.sigma_1_s.array() < S(0)).any() || c.e_mod_nu < S(0) || (c.dead_zone.array() < S(0)).any() ||
-        (c.gate_s_max.array() < S(0)).any() || !(c.gate_window_s > S(0))) {
+        (c.gate_s_max.array() < S(0)).any() || !(c.gate_window_s > S(0)) || c.gate_max_hold_s < S(0)) {
       return ConfigError::kRobustNegative;
     }
     if ((c.omega0_rad_s.array() <= S(0)).any()) return ConfigError::kOmegaNotPositive;
     if ((c.zeta.array() <= S(0)).any()) return ConfigError::kZetaNotPositive;
     if ((c.lambda_rad_s.array() <= S(0)).any()) return ConfigError::kLambdaNotPositive;
-    if ((c.gamma_inv.array() < S(0)).any()) return ConfigError::kGammaNotPositive;
+    if ((c.gamma_inv.array() < S(0)).any() || (c.bias_gamma_inv.array() < S(0)).any()) {
+      return ConfigError::kGammaNotPositive;
+    }
     if (!(c.dt_max_s > S(0)) || !(c.dt_nominal_s > S(0))) return ConfigError::kDtMaxNotPositive;
     if (c.controlled_mask == 0U || (c.controlled_mask & ~kAllDofs) != 0U) return ConfigError::kDofMask;
     if (c.rmd_enabled && ((c.rmd_t_m_s.array() < S(0)).any() || (c.rmd_t_n_s.array() <= S(0)).any())) {
@@ -419,7 +479,8 @@ class MracController {
     if (c.rma_enabled && (c.rma_tau_max.array() <= S(0)).any()) return ConfigError::kRmaLimitNotPositive;
     if (c.projection_enabled &&
         ((c.theta_min.array() > c.theta_max.array()).any() || (c.theta0.array() < c.theta_min.array()).any() ||
-         (c.theta0.array() > c.theta_max.array()).any())) {
+         (c.theta0.array() > c.theta_max.array()).any() || (c.bias_min.array() > S(0)).any() ||
+         (c.bias_max.array() < S(0)).any())) {
       return ConfigError::kProjectionBounds;
     }
     return ConfigError::kOk;
@@ -427,10 +488,10 @@ class MracController {
 
  private:
   /// Steps 2, 4 and 5 for the current f_a_: reference acceleration, a_x (22), a_q (19),
-  /// the regressor and tau = Phi theta^ (16). Fills phi.
+  /// the regressor and tau = Phi theta^ (16), plus B b^ with the bias on. Fills phi.
   template <class Kin>
   Vec command_for(const Measurement& m, const Kin& kin, const Reference& ref, const Vec& feedback,
-                  Regressor& phi) const {
+                  const BiasRegressor& bias_phi, Regressor& phi) const {
     Vec a_x;
     for (int i = 0; i < N; ++i) {
       // eq (22); an uncontrolled DOF asks for no earth-frame acceleration
@@ -439,6 +500,7 @@ class MracController {
     const Vec& a_q = kin.accel_to_vehicle(a_x, m.qdot);  // eq (19)
     model_.regressor(m.x, m.qdot, a_q, phi);
     Vec tau = phi * theta_hat_;  // eq (16) / (48)
+    if (bias_on_) tau += bias_phi * bias_hat_;
     for (int i = 0; i < N; ++i) {
       if (!controlled(i)) tau(i) = S(0);
     }
@@ -457,14 +519,17 @@ class MracController {
   Config cfg_{};
   bool configured_ = false;
   bool leakage_ = false;  ///< sigma- or e-modification configured
+  bool bias_on_ = false;  ///< a bias gain is nonzero
   bool adapt_external_ = true;
   bool adapted_ = false;
   bool gate_closed_ = false;
+  S closed_s_ = S(0);         ///< how long the error gate has been closed [s]
   Vec over_s_ = Vec::Zero();  ///< how long |s_i| has been above gate_s_max_i [s]
   bool started_ = false;
   std::uint32_t active_mask_ = 0U;
   std::uint32_t stepped_mask_ = 0U;  ///< the active mask of the last step that ran
   ParamVec theta_hat_ = ParamVec::Zero();
+  Vec bias_hat_ = Vec::Zero();
   ReferenceModel2<S> ref_[N];
   ReferenceModelState<S> ref_state_[N];
   RmdFilter<S> rmd_[N];

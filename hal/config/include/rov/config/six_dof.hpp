@@ -11,6 +11,7 @@
 #include "rov/core/allocation.hpp"
 #include "rov/core/fossen_regressor.hpp"
 #include "rov/core/mrac.hpp"
+#include "rov/core/switched_law.hpp"
 #include "rov/core/thrust_curve.hpp"
 
 namespace toml {
@@ -25,12 +26,20 @@ class TomlReader;
 
 using SixDofModel = rov::core::FossenRegressorModel<double>;
 using SixDofAllocator = rov::core::ThrusterAllocator<double, 8>;
-using SixDofController = rov::core::MracController<SixDofModel, rov::core::AllocationSaturation<double, 8>>;
+using SixDofController = rov::core::SwitchedLaw<SixDofModel, rov::core::AllocationSaturation<double, 8>>;
 
 /// Names of the DOFs in files, in eta order.
 inline constexpr const char* kDofNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
 
+/// [controller] law: which control law steps behind the seam (README "In a current").
+enum class Law : std::uint8_t {
+  kPaper,        ///< the paper's MRAC (eqs 16-49), no disturbance term
+  kDisturbance,  ///< the paper's MRAC plus the disturbance bias of core/mrac.hpp ([controller.bias])
+  kPid,          ///< ArduSub's cascaded PID structure, the baseline (core/pid_law.hpp, [controller.pid])
+};
+
 struct ControllerSettings {
+  Law law = Law::kPaper;
   std::uint32_t dof_mask = 0x3F;
   std::array<double, 6> omega0{}, zeta{}, lambda{};
   bool rmd = false, rma = false, normalize = true, projection = false;
@@ -44,8 +53,16 @@ struct ControllerSettings {
   // the model says; core/mrac.hpp step 8 and the owners of the loop), 0 = off
   std::array<double, 6> gate_s_max{};  ///< |s_i| above this for window_s holds the estimates [m/s, rad/s]
   double gate_window_s = 2.0;          ///< [s]
+  double gate_max_hold_s = 0.0;        ///< a gate closed this long reopens (0: only when the error is back) [s]
   double gate_min_depth_m = 0.0;       ///< held shallower than this (with a depth sensor) [m]
   double gate_min_desat_scale = 0.0;   ///< held while the allocation scaled the wrench below this
+  // [controller.bias] (law = "disturbance"): gains and bounds of b^ (core/mrac.hpp)
+  std::array<double, 6> bias_gamma_inv{};  ///< force n, e, d [N per m/s per s]; moment x, y, z [N m per rad/s per s]
+  double bias_force_max_n = 100.0;         ///< |earth-fixed force bias| bound per axis [N]
+  double bias_moment_max_n_m = 10.0;       ///< |body moment bias| bound per axis [N m]
+  // [controller.pid] (law = "pid"): core/pid_law.hpp, per DOF in eta order
+  std::array<double, 6> pid_kp_outer{}, pid_outer_limit{}, pid_kp{}, pid_ki{}, pid_kd{}, pid_imax{};
+  double pid_d_filter_hz = 5.0;
   // [controller.initial_estimate]: scales applied to the estimate vehicle's parameters
   double est_mass_scale = 1.0, est_added_mass_scale = 1.0, est_damping_scale = 1.0;
   VehicleDescription estimate;  ///< source of theta^(0)
