@@ -4,7 +4,7 @@
     python3 sim_host/campaigns/tune.py --rov-sim build/sim_host/rov_sim --law pid --out out/tune_pid --jobs 1
     python3 sim_host/campaigns/tune.py --rov-sim build/sim_host/rov_sim --law disturbance --out out/tune_dist --jobs 1
 
-(the two at once on a 2-core machine, about 20 minutes; the results do not depend on --jobs).
+(the two at once on a 2-core machine, about 5 minutes; the results do not depend on --jobs).
 
 Both laws get the same search on the same tuning seas, which are not the evaluation seas:
   - tuning campaigns: the lawn-mower (lawnmower_current.toml, the 200 s pattern) and station
