@@ -172,7 +172,15 @@ TEST(EstimateStore, WritesOnItsOwnThreadAndStopsWithTheLastSnapshot) {
   const std::string path = d.file("est.txt");
   {
     rov::fw::EstimateStore s(path, 77);
-    EXPECT_TRUE(s.post(sample_theta(1.0)));
+    // post() is a try-lock: it is refused while the writer holds the lock (here: the thread's
+    // start, before it waits), and the loop posts again a cycle later. Under qemu that window
+    // once refused the first post (CI, aarch64); so post as the loop does, once per "cycle".
+    bool posted = false;
+    for (int cycle = 0; cycle < 500 && !posted; ++cycle) {
+      posted = s.post(sample_theta(1.0));
+      if (!posted) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    EXPECT_TRUE(posted) << "refused for 500 cycles: the writer kept its lock";
     s.save_and_stop(sample_theta(5.0));
     EXPECT_GE(s.writes(), 1U);
     EXPECT_EQ(s.failures(), 0U);
