@@ -27,7 +27,15 @@ Both laws get the same search on the same tuning seas, which are not the evaluat
     each parameter over the factors 0.71 and 1.41 of its value, until a sweep improves nothing
     (at most --sweeps); then pairs: every pair of parameters over the factors 0.5, 1, 2 of
     their values (3 x 3), one pass (--pair-sweeps). The best file is
-    written as OUT/best.toml and every evaluation to OUT/log.csv. Start: the scenarios' bandwidths (x/y 0.3, z 0.4, roll/pitch 2, yaw 1).
+    written as OUT/best.toml and every evaluation to OUT/log.csv. Start: the scenarios' bandwidths (x/y 0.3, z 0.4, roll/pitch 2, yaw 1);
+  - the nav cap after the search (nav_cap below): the x/y bandwidth lowered by 0.71 until POSHOLD
+    on the navigation estimate in a current holds the station goal; best.toml is the capped file.
+
+    python3 sim_host/campaigns/tune.py --rov-sim build/sim_host/rov_sim --law pid --params "{'xy': 5.0, 'z': 5.0, 'rp': 5.0, 'yaw': 5.0}" --out out/cap_pid
+    python3 sim_host/campaigns/tune.py --rov-sim build/sim_host/rov_sim --law firmware [--controller FILE] --out out/cap_fw
+
+(--params: the search skipped, only the nav cap; --law firmware: the nav cap on rov_firmware.toml's
+[controller], or FILE's, instead of tune.py's gain rules.) Both laws' files carry REF_LIMITS.
 """
 import argparse
 import csv
@@ -73,6 +81,13 @@ def per_dof(p):
     return w
 
 
+# The reference input's rate limits (core/reference_model.hpp shape()): part of the reference
+# both laws fly, like omega_0, and not tuned; rov_firmware.toml's.
+REF_LIMITS = """reference_speed_max_m_s = [0.25, 0.25, 0.25]
+reference_rate_max_deg_s = [20.0, 20.0, 20.0]
+"""
+
+
 def reference_omega(w):
     # The reference model (34) is the same for both laws and not tuned: the scenarios'.
     return [0.3, 0.3, 0.4, 2.0, 2.0, 1.0]
@@ -94,7 +109,7 @@ law = "pid"
 dofs = ["x", "y", "z", "roll", "pitch", "yaw"]
 omega0_rad_s = {vec(reference_omega(w))}
 zeta = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
-lambda_rad_s = {vec(reference_omega(w))}
+{REF_LIMITS}lambda_rad_s = {vec(reference_omega(w))}
 [controller.pid]
 kp_outer = {vec(outer)}
 outer_limit = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
@@ -121,7 +136,7 @@ def dist_gains(p):
     return f"""[controller]
 law = "disturbance"
 omega0_rad_s = {vec(reference_omega(w))}
-lambda_rad_s = {vec(w)}
+{REF_LIMITS}lambda_rad_s = {vec(w)}
 {MRAC_COMMON.replace("rmd = true", "rmd = false")}[controller.bias]
 gamma_force = {vec([3000.0 * b, 3000.0 * b, 0.0])}
 gamma_moment = {vec([20.0 * b, 20.0 * b, 50.0 * b])}
@@ -178,17 +193,95 @@ def evaluate(args, p, k, log):
     return cost, ctl
 
 
+NAV_GOAL_M = 0.05  # the issue's station-keeping goal, x and y RMS
+
+
+FIRMWARE_FILE = os.path.join(HERE, "..", "..", "firmware", "rov_firmware.toml")
+
+
+def firmware_controller(xy, path=FIRMWARE_FILE):
+    """A file's [controller] tables (rov_firmware.toml's by default) with all six DOFs and
+    lambda_x = lambda_y = xy."""
+    import re
+    text = open(path).read()
+    start = text.index("[controller]\n")
+    nxt = re.search(r"\n\[(?!controller)", text[start:])
+    end = start + nxt.start() + 1 if nxt else len(text)
+    ctl = text[start:end]
+    ctl = re.sub(r"^dofs = .*$", 'dofs = ["x", "y", "z", "roll", "pitch", "yaw"]', ctl, flags=re.M)
+    m = re.search(r"^lambda_rad_s = \[([^\]]*)\]", ctl, flags=re.M)
+    lam = [float(v) for v in m.group(1).split(",")]
+    lam[0] = lam[1] = xy
+    return ctl[:m.start()] + "lambda_rad_s = " + vec(lam) + ctl[m.end():]
+
+
+def nav_check(args, ctl_text, tag):
+    """Flies poshold_nav_current.toml (POSHOLD on the navigation estimate: Bar30 and DVL models,
+    the DVL's 5-6 Hz reports 0.19 s old, in a 0.3 m/s current) with ctl_text as its
+    [controller]; returns (x RMS, y RMS) [m] from rov_sim's summary."""
+    scen = open(os.path.join(SCEN, "poshold_nav_current.toml")).read()
+    start, end = scen.index("[controller]\n"), scen.index("[environment]\n")
+    scen = scen[:start] + ctl_text + "\n" + scen[end:]
+    scen = scen.replace('"../vehicles/', '"' + os.path.join(SCEN, "..", "vehicles") + "/")
+    d = os.path.join(args.out, "nav_" + tag)
+    os.makedirs(d, exist_ok=True)
+    f = os.path.join(d, "scenario.toml")
+    with open(f, "w") as g:
+        g.write(scen)
+    out = subprocess.run([args.rov_sim, "scenario", f, "--out", d, "--no-plot"], check=True,
+                         capture_output=True, text=True).stdout
+    rms = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 3 and parts[0] in ("x", "y") and parts[1] == "[m]":
+            rms[parts[0]] = float(parts[2])
+    return rms["x"], rms["y"]
+
+
+def nav_cap(args, p):
+    """The step after the search, the same for both laws: the x/y bandwidth comes down by the
+    coordinate passes' factor 0.71 until POSHOLD on the navigation estimate (nav_check) meets
+    the station goal (x and y RMS <= 0.05 m). The search flies an ideal 50 Hz position
+    reference; the vehicle flies the DVL's, whose delay limits the loop (README "In a current").
+    --law firmware applies it to rov_firmware.toml's [controller] (or --controller FILE's) instead
+    of tune.py's rules."""
+    xy = p["xy"]
+    while xy > 0.1:
+        if args.law == "firmware":
+            text = firmware_controller(xy, args.controller)
+        else:
+            text = pid_gains(dict(p, xy=xy)) if args.law == "pid" else dist_gains(dict(p, xy=xy))
+        ex, ey = nav_check(args, text, f"{xy:.3g}")
+        ok = ex <= NAV_GOAL_M and ey <= NAV_GOAL_M
+        print(f"tune: nav check xy {xy:.3g} rad/s: x {ex:.4f} m, y {ey:.4f} m RMS, {'holds' if ok else 'fails'}",
+              file=sys.stderr)
+        if ok:
+            return xy, text
+        xy = round(xy * 0.71, 3)
+    return None, None
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rov-sim", required=True)
-    ap.add_argument("--law", choices=["pid", "disturbance"], required=True)
+    ap.add_argument("--law", choices=["pid", "disturbance", "firmware"], required=True,
+                    help="firmware: only the nav cap, on rov_firmware.toml's [controller]")
     ap.add_argument("--out", required=True)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--sweeps", type=int, default=2)
     ap.add_argument("--pair-sweeps", type=int, default=1)
     ap.add_argument("--max-bandwidth", type=float, default=5.0, help="cap of every group's bandwidth [rad/s]")
+    ap.add_argument("--controller", default=FIRMWARE_FILE,
+                    help="--law firmware: the file whose [controller] the nav cap is applied to")
+    ap.add_argument("--params", help="skip the search: these parameters, as a Python dict literal "
+                    "(the first line of a best.toml), go straight to the nav cap")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    if args.params or args.law == "firmware":
+        import ast
+        p = ast.literal_eval(args.params) if args.params else {"xy": args.max_bandwidth}
+        finish(args, p, None, None)
+        return
     # Start: the bandwidths the scenarios' reference models use (x/y 0.3, z 0.4, roll/pitch 2, yaw 1).
     p = {"xy": 0.3, "z": 0.4, "rp": 2.0, "yaw": 1.0}
     if args.law == "disturbance":
@@ -249,10 +342,18 @@ def main():
                         improved = try_point(q, f"pairs {sweep}") or improved
         if not improved:
             break
-    best, best_ctl, p, k = st["best"], st["ctl"], st["p"], st["k"]
-    with open(best_ctl) as f, open(os.path.join(args.out, "best.toml"), "w") as g:
-        g.write(f"# tune.py --law {args.law}: {k + 1} evaluations, cost {best:.3f}, parameters {p}\n" + f.read())
-    print(f"tune: best cost {best:.3f} with {p}; {os.path.join(args.out, 'best.toml')}")
+    finish(args, st["p"], st["best"], st["k"] + 1)
+
+
+def finish(args, p, cost, evaluations):
+    """The nav cap, then OUT/best.toml: the searched parameters and the capped x/y bandwidth."""
+    xy, text = nav_cap(args, p)
+    if xy is None:
+        sys.exit(f"tune: no x/y bandwidth above 0.1 rad/s holds the navigation check with {p}")
+    what = f"{evaluations} evaluations, cost {cost:.3f}, " if evaluations else "search skipped, "
+    with open(os.path.join(args.out, "best.toml"), "w") as g:
+        g.write(f"# tune.py --law {args.law}: {what}parameters {p}, nav cap xy {xy:g}\n" + text)
+    print(f"tune: {p}, nav cap xy {xy:g}; {os.path.join(args.out, 'best.toml')}")
 
 
 if __name__ == "__main__":

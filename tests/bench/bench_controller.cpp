@@ -141,7 +141,9 @@ BENCHMARK(BM_SixDofStepWithAllocation);
 
 // The same step through the seam the firmware flies (core/switched_law.hpp, [controller] law):
 // Arg 0 the paper's law, 1 the disturbance bias (6 more parameters, B = diag(R^T, I)), 2 the
-// cascaded PID baseline. README "In a current": the ratio of 1 to BM_SixDofStepWithAllocation.
+// cascaded PID baseline, 3 the bias with the reference limits (rov_firmware.toml's options),
+// 4 the bias, the limits and the integral action (RMD off, which the integral needs).
+// README "In a current": the ratios of 1, 3 and 4 to BM_SixDofStepWithAllocation.
 void BM_SixDofLawStep(benchmark::State& state) {
   using Model = rov::core::FossenRegressorModel<double>;
   using Alloc = rov::core::ThrusterAllocator<double, 8>;
@@ -157,10 +159,15 @@ void BM_SixDofLawStep(benchmark::State& state) {
   cfg.projection_enabled = true;
   cfg.theta_min = -1e3 * C::ParamVec::Ones();
   cfg.theta_max = 1e3 * C::ParamVec::Ones();
-  if (state.range(0) == 1) {
+  if (state.range(0) == 1 || state.range(0) >= 3) {
     cfg.bias_gamma_inv << 3000.0, 3000.0, 0.0, 20.0, 20.0, 50.0;
     cfg.bias_min.setConstant(-100.0);
     cfg.bias_max.setConstant(100.0);
+  }
+  if (state.range(0) >= 3) cfg.ref_rate_max << 0.25, 0.25, 0.25, 0.35, 0.35, 0.35;
+  if (state.range(0) == 4) {
+    cfg.rmd_enabled = false;
+    cfg.integral_max << 0.3, 0.3, 0.4, 0.15, 0.15, 0.15;
   }
   if (state.range(0) == 2) {
     cfg.pid_law = true;
@@ -174,7 +181,7 @@ void BM_SixDofLawStep(benchmark::State& state) {
   }
   six_dof_step_loop(state, c, alloc);
 }
-BENCHMARK(BM_SixDofLawStep)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_SixDofLawStep)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4);
 
 // The whole 6-DOF closed loop (controller, allocation, plant with 8 thruster lags, RK4 at
 // 10 substeps per 20 ms), as a multiple of real time: "x_realtime" = simulated s per wall s.

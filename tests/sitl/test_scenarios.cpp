@@ -199,10 +199,11 @@ TEST(ScenariosOnEstimate, PositionHoldFor120s) {
 
 // The law rov_firmware.toml ships, on the estimate in a 0.3 m/s current (poshold_nav_current.toml,
 // README "In a current"): the file's [controller] is the firmware's (but dofs), and it holds.
-// The run: the estimate valid from the first report on, horizontal RMS 2.3 cm after 30 s, largest
-// 13.4 cm (the start, before b^ has learnt the current), depth within 21.8 cm (the 2 % heavier
-// vehicle sinking until W - B is learnt), roll within 4.2 deg. Bounds about 1.5-2 times that. The
-// tuning's gains (controllers/disturbance.toml) lose the estimate on this scenario within 90 s.
+// This is tune.py's nav check at the shipped lambda_xy 2.52 (the nav cap's choice). The run: the
+// estimate valid from the first report on, horizontal RMS 4.15 cm after 30 s, largest 10.0 cm
+// (the start, before b^ has learnt the current), depth within 1.4 cm, roll within 0.35 deg.
+// Bounds about 1.5-2 times that. The tuning's gains (controllers/disturbance.toml) lose the
+// estimate on this scenario within 90 s; so does lambda_xy 3.55 with the shipped bias.
 TEST(ScenariosOnEstimate, FirmwareLawHoldsPositionInACurrent) {
   rov::fw::FirmwareConfig fw;
   std::string err;
@@ -215,6 +216,9 @@ TEST(ScenariosOnEstimate, FirmwareLawHoldsPositionInACurrent) {
   EXPECT_EQ(a.law, b.law);
   EXPECT_EQ(a.omega0, b.omega0);
   EXPECT_EQ(a.lambda, b.lambda);
+  EXPECT_EQ(a.reference_speed_max_m_s, b.reference_speed_max_m_s);
+  EXPECT_EQ(a.reference_rate_max_deg_s, b.reference_rate_max_deg_s);
+  EXPECT_EQ(a.integral_force_max_n, b.integral_force_max_n);
   EXPECT_EQ(a.gamma_inv, b.gamma_inv);
   EXPECT_EQ(a.bias_gamma_inv, b.bias_gamma_inv);
   EXPECT_EQ(a.sigma_1_s, b.sigma_1_s);
@@ -245,10 +249,10 @@ TEST(ScenariosOnEstimate, FirmwareLawHoldsPositionInACurrent) {
       "roll %.2f deg\n",
       rms, worst, depth_err, roll * 180.0 / M_PI);
   EXPECT_EQ(invalid, 0) << "the estimate stayed valid throughout";
-  EXPECT_LT(rms, 0.05);
-  EXPECT_LT(worst, 0.25);
-  EXPECT_LT(depth_err, 0.35);
-  EXPECT_LT(roll, 8.0 * M_PI / 180.0);
+  EXPECT_LT(rms, 0.07);
+  EXPECT_LT(worst, 0.2);
+  EXPECT_LT(depth_err, 0.03);
+  EXPECT_LT(roll, 0.7 * M_PI / 180.0);
 }
 
 // The lawn-mower on the estimate (lawnmower_nav.toml: the DVL with a 1 % scale error).

@@ -7,6 +7,8 @@
 namespace rov::config {
 
 namespace {
+constexpr double kDegToRad = 0.017453292519943295;
+
 template <std::size_t N>
 void copy_to(const std::vector<double>& v, std::array<double, N>& a) {
   for (std::size_t i = 0; i < N && i < v.size(); ++i) a[i] = v[i];
@@ -16,8 +18,26 @@ void copy_to(const std::vector<double>& v, std::array<double, N>& a) {
 void read_controller(TomlReader& r, const toml::table& c, const std::string& prefix, const std::string& file,
                      const VehicleDescription& vehicle, ControllerSettings& s) {
   r.only_keys(c, prefix,
-              {"law", "bias", "pid", "dofs", "omega0_rad_s", "zeta", "lambda_rad_s", "rmd", "rmd_t_m_s", "rmd_t_n_s",
-               "rma", "normalize", "projection", "gamma_inv", "initial_estimate", "robust", "gate"});
+              {"law",
+               "bias",
+               "pid",
+               "dofs",
+               "omega0_rad_s",
+               "zeta",
+               "reference_speed_max_m_s",
+               "reference_rate_max_deg_s",
+               "lambda_rad_s",
+               "rmd",
+               "rmd_t_m_s",
+               "rmd_t_n_s",
+               "rma",
+               "normalize",
+               "projection",
+               "gamma_inv",
+               "initial_estimate",
+               "robust",
+               "gate",
+               "integral"});
   const std::string law = r.string(c, prefix, "law", std::string("paper"));
   if (law == "paper") {
     s.law = Law::kPaper;
@@ -45,6 +65,10 @@ void read_controller(TomlReader& r, const toml::table& c, const std::string& pre
   copy_to(r.numbers(c, prefix, "omega0_rad_s", 6, std::nullopt, 1e-3, 100.0), s.omega0);
   copy_to(r.numbers(c, prefix, "zeta", 6, std::vector<double>(6, 1.0), 0.05, 10.0), s.zeta);
   copy_to(r.numbers(c, prefix, "lambda_rad_s", 6, std::nullopt, 1e-3, 100.0), s.lambda);
+  copy_to(r.numbers(c, prefix, "reference_speed_max_m_s", 3, std::vector<double>(3, 0.0), 0.0, 10.0),
+          s.reference_speed_max_m_s);
+  copy_to(r.numbers(c, prefix, "reference_rate_max_deg_s", 3, std::vector<double>(3, 0.0), 0.0, 1000.0),
+          s.reference_rate_max_deg_s);
   s.rmd = r.boolean(c, prefix, "rmd", false);
   s.rmd_t_m_s = r.number(c, prefix, "rmd_t_m_s", 0.05, 0.0, 10.0);
   s.rmd_t_n_s = r.number(c, prefix, "rmd_t_n_s", 0.05, 1e-3, 10.0);
@@ -98,6 +122,14 @@ void read_controller(TomlReader& r, const toml::table& c, const std::string& pre
   } else if (r.ok() && s.law == Law::kDisturbance) {
     r.fail(nullptr, prefix + ".bias", "law = \"disturbance\" needs a [" + prefix + ".bias] table");
   }
+  if (const toml::table* g = r.ok() ? r.table(c, prefix, "integral", false) : nullptr) {
+    const std::string pre = prefix + ".integral";
+    if (s.law == Law::kPid) r.fail(c.get("integral"), pre, "needs law = \"paper\" or \"disturbance\"");
+    r.only_keys(*g, pre, {"force_max_n", "moment_max_n_m"});
+    s.integral_force_max_n = r.number(*g, pre, "force_max_n", std::nullopt, 0.0, 1e4);
+    s.integral_moment_max_n_m = r.number(*g, pre, "moment_max_n_m", std::nullopt, 0.0, 1e3);
+    if (r.ok() && s.rmd) r.fail(c.get("integral"), pre, "needs rmd = false (RMD's filter is built for s of (23))");
+  }
   if (const toml::table* p = r.ok() ? r.table(c, prefix, "pid", s.law == Law::kPid) : nullptr) {
     const std::string pre = prefix + ".pid";
     if (s.law != Law::kPid) r.fail(c.get("pid"), pre, "needs law = \"pid\"");
@@ -140,6 +172,7 @@ SixDofController::Config make_controller_config(const ControllerSettings& s, dou
     cfg.omega0_rad_s(i) = s.omega0[k];
     cfg.zeta(i) = s.zeta[k];
     cfg.lambda_rad_s(i) = s.lambda[k];
+    cfg.ref_rate_max(i) = i < 3 ? s.reference_speed_max_m_s[k] : s.reference_rate_max_deg_s[k - 3] * kDegToRad;
     cfg.rmd_t_m_s(i) = s.rmd_t_m_s;
     cfg.rmd_t_n_s(i) = s.rmd_t_n_s;
   }
@@ -158,6 +191,14 @@ SixDofController::Config make_controller_config(const ControllerSettings& s, dou
   cfg.gate_window_s = s.gate_window_s;
   cfg.gate_max_hold_s = s.gate_max_hold_s;
   cfg.pid_law = s.law == Law::kPid;
+  // The integral's bound in the units of its force: M0_ii lambda_i^3 |I_i| <= force_max (x, y, z)
+  // or moment_max (roll, pitch, yaw), M0 the prior's inertia (theta0's mass column).
+  for (int i = 0; i < 6; ++i) {
+    const double f = i < 3 ? s.integral_force_max_n : s.integral_moment_max_n_m;
+    const double l = cfg.lambda_rad_s(i);
+    const double m0 = cfg.theta0(SixDofModel::kMass + i);
+    cfg.integral_max(i) = f > 0.0 && m0 > 0.0 ? f / (m0 * l * l * l) : 0.0;
+  }
   for (int i = 0; i < 6; ++i) {
     const auto k = static_cast<std::size_t>(i);
     cfg.pid.kp_outer(i) = s.pid_kp_outer[k];

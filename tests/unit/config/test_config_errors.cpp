@@ -221,6 +221,16 @@ INSTANTIATE_TEST_SUITE_P(
                 "projection = true\nlaw = \"disturbance\"\n[controller.bias]\ngamma_force = [1.0, -1.0, 0.0]\n"
                 "gamma_moment = [0.0, 0.0, 1.0]\n",
                 "controller.bias.gamma_force", "out of range"},
+        BadCase{"reference speed negative", "rma = true", "rma = true\nreference_speed_max_m_s = [0.25, -0.1, 0.25]",
+                "controller.reference_speed_max_m_s", "out of range"},
+        BadCase{"reference rate size", "rma = true", "rma = true\nreference_rate_max_deg_s = [20.0, 20.0]",
+                "controller.reference_rate_max_deg_s", "3"},
+        BadCase{"integral with rmd", "projection = true\n",
+                "projection = true\n[controller.integral]\nforce_max_n = 100.0\nmoment_max_n_m = 10.0\n",
+                "controller.integral", "needs rmd = false"},
+        BadCase{"integral with the pid", "projection = true\n",
+                "projection = true\nlaw = \"pid\"\n[controller.integral]\nforce_max_n = 100.0\nmoment_max_n_m = 10.0\n",
+                "controller.integral", "needs law = \"paper\" or \"disturbance\""},
         BadCase{"pid gains missing", "projection = true\n",
                 "projection = true\nlaw = \"pid\"\n[controller.pid]\nkp_outer = [1.0, 1.0]\n",
                 "controller.pid.kp_outer", "6"},
@@ -270,7 +280,35 @@ TEST(ScenarioFile, LawTablesAreRead) {
   EXPECT_EQ(s.controller.law, rov::config::Law::kPaper) << "the paper's law unless configured";
   auto cfg = rov::config::make_controller_config(s.controller, s.dt_s);
   EXPECT_TRUE((cfg.bias_gamma_inv.array() == 0.0).all());
+  EXPECT_TRUE((cfg.ref_rate_max.array() == 0.0).all()) << "the reference input is not rate limited unless configured";
   EXPECT_FALSE(cfg.pid_law);
+  // The reference limits: m/s as written for x, y, z; deg/s to rad/s for roll, pitch, yaw.
+  ASSERT_TRUE(rov::sim::load_scenario(
+      d.write("r.toml", replace(base, "projection = true\n",
+                                "projection = true\nreference_speed_max_m_s = [0.25, 0.3, 0.1]\n"
+                                "reference_rate_max_deg_s = [10.0, 0.0, 20.0]\n")),
+      s, err))
+      << err;
+  cfg = rov::config::make_controller_config(s.controller, s.dt_s);
+  EXPECT_DOUBLE_EQ(cfg.ref_rate_max(0), 0.25);
+  EXPECT_DOUBLE_EQ(cfg.ref_rate_max(1), 0.3);
+  EXPECT_DOUBLE_EQ(cfg.ref_rate_max(2), 0.1);
+  EXPECT_NEAR(cfg.ref_rate_max(3), 10.0 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(cfg.ref_rate_max(4), 0.0);
+  EXPECT_NEAR(cfg.ref_rate_max(5), 20.0 * M_PI / 180.0, 1e-15);
+  EXPECT_TRUE((cfg.integral_max.array() == 0.0).all()) << "no integral action unless configured";
+  ASSERT_TRUE(rov::sim::load_scenario(
+      d.write("i.toml",
+              replace(replace(base, "rmd = true", "rmd = false"), "projection = true\n",
+                      "projection = true\n[controller.integral]\nforce_max_n = 50.0\nmoment_max_n_m = 0.0\n")),
+      s, err))
+      << err;
+  cfg = rov::config::make_controller_config(s.controller, s.dt_s);
+  for (int i = 0; i < 3; ++i) {  // M0_ii lambda_i^3 I_max = 50 N
+    const double l = cfg.lambda_rad_s(i);
+    EXPECT_NEAR(cfg.theta0(rov::config::SixDofModel::kMass + i) * l * l * l * cfg.integral_max(i), 50.0, 1e-9) << i;
+  }
+  EXPECT_EQ(cfg.integral_max(3), 0.0) << "moment_max_n_m 0: no integral in roll, pitch, yaw";
   std::string text =
       replace(base, "projection = true\n",
               "projection = true\nlaw = \"disturbance\"\n[controller.bias]\ngamma_force = [3000.0, 2000.0, 0.0]\n"

@@ -113,6 +113,69 @@ TEST(MracBias, CancelsAPersistentForce) {
   EXPECT_NEAR(b, -10.0, 1e-2);
 }
 
+// The integral action worked by hand: a_x = -3 l e' - 3 l^2 e - l^3 I, s = e' + 2 l e + l^2 I,
+// I += e dt after the step, held at the bound; the update law uses this s.
+TEST(MracIntegral, StepIsTheTriplePoleLaw) {
+  Yaw c;
+  Yaw::Config cfg = yaw_config(0.0);
+  cfg.integral_max << 0.5;
+  ASSERT_EQ(c.configure(cfg), ConfigError::kOk);
+  c.step(meas(0.0, 0.0), ref(0.0), 0.02);  // starts the reference model at rest, I = 0
+  EXPECT_EQ(c.error_integral()(0), 0.0);
+  const double l = 0.25, e = 0.2, ed = 0.1, h = 0.02;
+  auto cmd = c.step(meas(e, ed), ref(0.0), h);  // I was 0 in this step
+  ASSERT_TRUE(cmd.valid);
+  double a = -3.0 * l * ed - 3.0 * l * l * e;
+  EXPECT_NEAR(cmd.tau(0), 200.0 * a + 50.0 * ed, 1e-12);
+  EXPECT_NEAR(c.s()(0), ed + 2.0 * l * e, 1e-15);
+  double norm = 1.0 + a * a + ed * ed;
+  EXPECT_NEAR(c.theta_hat()(0), 200.0 - h * 1000.0 * a * (ed + 2.0 * l * e) / norm, 1e-12);
+  EXPECT_NEAR(c.error_integral()(0), e * h, 1e-15);
+  const double th0 = c.theta_hat()(0), th1 = c.theta_hat()(1);
+  cmd = c.step(meas(e, ed), ref(0.0), h);
+  // The reference model moved from rest toward r = 0 by a step; read its state back.
+  const double e2 = e - c.x_d()(0), ed2 = ed - c.xdot_d()(0), i2 = e * h;
+  a = -3.0 * l * ed2 - 3.0 * l * l * e2 - l * l * l * i2;
+  EXPECT_NEAR(cmd.tau(0), th0 * a + th1 * ed, 1e-12);
+  EXPECT_NEAR(c.s()(0), ed2 + 2.0 * l * e2 + l * l * i2, 1e-15);
+  for (int k = 0; k < 10000; ++k) c.step(meas(e, 0.0), ref(0.0), h);
+  EXPECT_DOUBLE_EQ(c.error_integral()(0), 0.5) << "held at its bound";
+  c.restart_reference();
+  EXPECT_EQ(c.error_integral()(0), 0.0) << "a re-armed vehicle starts its integral afresh";
+  cfg.rmd_enabled = true;
+  cfg.rmd_t_m_s << 0.05;
+  cfg.rmd_t_n_s << 0.05;
+  EXPECT_EQ(c.configure(cfg), ConfigError::kIntegralWithRmd);
+  cfg.rmd_enabled = false;
+  cfg.integral_max << -1.0;
+  EXPECT_EQ(c.configure(cfg), ConfigError::kRobustNegative);
+}
+
+// The yaw plant with a persistent moment of CancelsAPersistentForce: integral action alone
+// (no bias, the estimates exact and fixed) also removes the paper's law's offset
+// tau_d / (m lambda^2) = 0.8 rad, since at rest no column of Phi can hold a constant moment.
+TEST(MracIntegral, RemovesThePersistentForcesOffset) {
+  Yaw c;
+  Yaw::Config cfg = yaw_config(0.0);
+  cfg.gamma_inv << 0.0, 0.0;
+  cfg.integral_max << 100.0;
+  ASSERT_EQ(c.configure(cfg), ConfigError::kOk);
+  double psi = 0.0, r = 0.0;
+  const double m = 200.0, d = 50.0, h = 0.02, tau_d = 10.0;
+  for (int k = 0; k < 30000; ++k) {
+    const auto cmd = c.step(meas(psi, r), ref(0.5), h);
+    const double tau = cmd.tau(0) + tau_d;
+    for (int j = 0; j < 20; ++j) {
+      r += (h / 20.0) * (tau - d * r) / m;
+      psi += (h / 20.0) * r;
+    }
+  }
+  EXPECT_LT(std::fabs(psi - 0.5), 1e-4);
+  // At rest the integral's command -m l^3 I holds the moment: m l^3 I = tau_d.
+  EXPECT_NEAR(c.error_integral()(0), tau_d / (m * std::pow(0.25, 3)), 1e-2);
+  EXPECT_STREQ(rov::core::to_string(ConfigError::kIntegralWithRmd), "integral action needs RMD off");
+}
+
 TEST(MracBias, ProjectionHoldsTheBounds) {
   Yaw c;
   Yaw::Config cfg = yaw_config(5000.0);
@@ -361,6 +424,63 @@ TEST(SwitchedLaw, PidLawFliesThePidAndKeepsTheEstimates) {
   EXPECT_EQ(law.theta_hat(), cfg.theta0);  // the MRAC did not step
   EXPECT_FALSE(law.adapted());
   EXPECT_EQ(law.x_d(), ref_pid.x_d());
+}
+
+// The reference input's rate limit (ReferenceModel2::shape) in both laws behind the seam: a
+// 6 m step in x and a 90 deg step in yaw, the vehicle held at the origin. The model's rates
+// stay within the limits (0.25 m/s, 20 deg/s) in the MRAC and in the PID; without them the
+// same steps peak at w0 * 6 / e = 0.66 m/s and 1 rad/s * pi/2 / e = 33 deg/s. The limits are
+// checked at configure().
+TEST(SwitchedLaw, ReferenceRateLimitHoldsInBothLaws) {
+  using Law = rov::core::SwitchedLaw<Six>;
+  const double v_lim = 0.25, r_lim = 20.0 * M_PI / 180.0;
+  for (const bool pid : {false, true}) {
+    for (const bool limited : {true, false}) {
+      Law law;
+      Law::Config cfg;
+      cfg.omega0_rad_s << 0.3, 0.3, 0.4, 2.0, 2.0, 1.0;
+      cfg.lambda_rad_s.setConstant(0.5);
+      cfg.theta0 = Six::ParamVec::Constant(2.0);
+      cfg.pid = pid_config();
+      cfg.pid_law = pid;
+      if (limited) cfg.ref_rate_max << v_lim, v_lim, v_lim, r_lim, r_lim, r_lim;
+      ASSERT_EQ(law.configure(cfg), ConfigError::kOk);
+      Law::Measurement m;
+      Law::Reference r;
+      r.r(0) = 6.0;
+      r.r(5) = M_PI / 2.0;
+      double vx = 0.0, vyaw = 0.0;
+      for (int k = 0; k < 3000; ++k) {
+        ASSERT_TRUE(law.step(m, r, 0.02).valid);
+        vx = std::fmax(vx, std::fabs(law.xdot_d()(0)));
+        vyaw = std::fmax(vyaw, std::fabs(law.xdot_d()(5)));
+      }
+      if (limited) {
+        EXPECT_LE(vx, v_lim * (1.0 + 1e-9)) << "pid " << pid;
+        EXPECT_GT(vx, 0.95 * v_lim) << "pid " << pid;
+        EXPECT_LE(vyaw, r_lim * (1.0 + 1e-9)) << "pid " << pid;
+        EXPECT_GT(vyaw, 0.9 * r_lim) << "pid " << pid;
+      } else {
+        EXPECT_NEAR(vx, 0.3 * 6.0 / std::exp(1.0), 0.01) << "pid " << pid;
+        EXPECT_NEAR(vyaw, M_PI / 2.0 / std::exp(1.0), 0.01) << "pid " << pid;
+      }
+      EXPECT_NEAR(law.x_d()(0), 6.0, 0.01) << "pid " << pid << ": the step is reached either way";
+    }
+  }
+  Law law;
+  Law::Config bad;
+  bad.ref_rate_max(2) = -0.1;
+  EXPECT_EQ(law.configure(bad), ConfigError::kRateLimitNegative);
+  bad.pid = pid_config();
+  bad.pid_law = true;
+  EXPECT_EQ(law.configure(bad), ConfigError::kRateLimitNegative);
+  bad.ref_rate_max(2) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(law.configure(bad), ConfigError::kNonFinite);
+  Pid p;
+  Pid::Config pc = pid_config();
+  pc.ref_rate_max(4) = -1.0;
+  EXPECT_EQ(p.configure(pc), ConfigError::kRateLimitNegative);
+  EXPECT_STREQ(rov::core::to_string(ConfigError::kRateLimitNegative), "reference rate limits must be >= 0");
 }
 
 }  // namespace

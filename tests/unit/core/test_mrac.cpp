@@ -355,7 +355,7 @@ TEST(MracRobust, NegativeOrNonFiniteGainsAreRefused) {
   cfg.gate_s_max << -0.1;
   EXPECT_EQ(Yaw::validate(cfg), ConfigError::kRobustNegative);
   EXPECT_STREQ(rov::core::to_string(ConfigError::kRobustNegative),
-               "sigma, e-modification, dead-zone and gate values must be >= 0, gate window > 0");
+               "sigma, e-modification, dead-zone, gate and integral values must be >= 0, gate window > 0");
 }
 
 TEST(Mrac, SetEstimateReplacesThetaWithinTheBounds) {

@@ -95,4 +95,48 @@ TEST(ReferenceModel, FloatBuildTracksDouble) {
   EXPECT_NEAR(static_cast<double>(sf.x_d), sd.x_d, 1e-4);
 }
 
+// Without a rate limit shape() hands r through unchanged, bit for bit, and records it.
+TEST(ReferenceModel, ShapeWithoutALimitIsR) {
+  ReferenceModel2<double> m;
+  m.set_parameters(0.3, 1.0);
+  ReferenceModelState<double> st;
+  for (const double r : {0.0, 6.0, -1e6, 0.1 + 0.2, 1e-300}) {
+    EXPECT_EQ(m.shape(st, r, 0.02), r);
+    EXPECT_EQ(st.r_s, r);
+  }
+}
+
+// A 6 m step with a 0.25 m/s limit, omega_0 0.3 rad/s, zeta 1: the shaped input ramps at the
+// limit and arrives at r after 24 s; the model's rate reaches the limit but never exceeds it,
+// its acceleration stays within 2 w0 rate / e (the header's bound), and it settles on r.
+// Without the limit the same step peaks at w0 * 6 / e = 0.66 m/s.
+TEST(ReferenceModel, RateLimitBoundsTheModelsRateAndAcceleration) {
+  const double w = 0.3, h = 0.02, rate = 0.25, r = 6.0;
+  ReferenceModel2<double> m;
+  m.set_parameters(w, 1.0);
+  m.set_rate_limit(rate);
+  ReferenceModel2<double> free_model;
+  free_model.set_parameters(w, 1.0);
+  ReferenceModelState<double> st, fr;
+  double v_max = 0.0, a_max = 0.0, v_free = 0.0;
+  for (int k = 0; k < 5000; ++k) {
+    const double rs = m.shape(st, r, h);
+    const double expect_rs = std::fmin(r, (k + 1) * rate * h);
+    ASSERT_NEAR(rs, expect_rs, 1e-9) << "k=" << k;
+    a_max = std::fmax(a_max, std::fabs(m.acceleration(st, rs, 1.0)));
+    m.propagate(st, rs, 1.0, h);
+    v_max = std::fmax(v_max, std::fabs(st.xdot_d));
+    free_model.propagate(fr, r, 1.0, h);
+    v_free = std::fmax(v_free, std::fabs(fr.xdot_d));
+  }
+  EXPECT_LE(v_max, rate * (1.0 + 1e-9));
+  EXPECT_GT(v_max, 0.99 * rate) << "the ramp is long enough for the model to reach its speed";
+  EXPECT_LE(a_max, 2.0 * w * rate / std::exp(1.0) * (1.0 + 1e-6));
+  EXPECT_GT(a_max, 0.5 * 2.0 * w * rate / std::exp(1.0));
+  EXPECT_NEAR(st.x_d, r, 1e-6);
+  EXPECT_NEAR(v_free, w * r / std::exp(1.0), 1e-3);
+  // A step back down ramps the other way at the same rate.
+  EXPECT_NEAR(m.shape(st, 0.0, h), r - rate * h, 1e-12);
+}
+
 }  // namespace

@@ -192,9 +192,11 @@ TEST(NavApp, AltHoldHoldsTheDepthAndFallsBackToStabilizeWhenDepthGoesStale) {
   EXPECT_EQ(r.cmd("mode ALT_HOLD"), "ok mode ALT_HOLD");
   EXPECT_EQ(r.cmd("arm"), "ok armed");
   EXPECT_EQ(r.cmd("depth 4.5"), "ok depth 4.50");
-  for (int k = 0; k < 20; ++k) r.tick();
+  // The reference input ramps at the shipped 0.25 m/s (reference_speed_max_m_s): after 3 s it
+  // is 0.75 m below the vehicle, which the fake depth holds at 3 m.
+  for (int k = 0; k < 150; ++k) r.tick();
   EXPECT_EQ(r.app->mode(), rov::fw::FlightMode::kAltHold);
-  EXPECT_GT(r.bus.max_abs(), 1.0) << "1.5 m below the reference: the controller drives heave";
+  EXPECT_GT(r.bus.max_abs(), 1.0) << "the reference below the vehicle: the controller drives heave";
   EXPECT_NE(r.cmd("status").find("nav_depth=ok"), std::string::npos);
   r.texts();
   r.depth.silent = true;

@@ -51,8 +51,10 @@ enum class ConfigError : std::uint8_t {
   kProjectionBounds,     ///< projection on with min > max, or theta0 outside the bounds
   kDtMaxNotPositive,     ///< dt_max <= 0
   kDofMask,              ///< no DOF controlled, or a bit beyond the model's DOFs
-  kRobustNegative,       ///< a sigma, e-modification, dead-zone or gate value is negative (gate window <= 0)
+  kRobustNegative,       ///< a sigma, e-modification, dead-zone, gate or integral bound is negative (gate window <= 0)
   kPidGainNegative,      ///< a PID gain, limit or integrator bound is negative, or its D filter <= 0
+  kRateLimitNegative,    ///< a reference-input rate limit is negative
+  kIntegralWithRmd,      ///< integral action and RMD both on (RMD's filter is built for s of (23))
 };
 
 /// The input guards every control law's step applies before it computes anything: dt in
@@ -96,9 +98,13 @@ constexpr const char* to_string(ConfigError e) {
     case ConfigError::kDofMask:
       return "controlled DOFs: none set, or one the model does not have";
     case ConfigError::kRobustNegative:
-      return "sigma, e-modification, dead-zone and gate values must be >= 0, gate window > 0";
+      return "sigma, e-modification, dead-zone, gate and integral values must be >= 0, gate window > 0";
     case ConfigError::kPidGainNegative:
       return "PID gains, limits and IMAX must be >= 0, the D filter > 0";
+    case ConfigError::kRateLimitNegative:
+      return "reference rate limits must be >= 0";
+    case ConfigError::kIntegralWithRmd:
+      return "integral action needs RMD off";
   }
   return "unknown";
 }

@@ -61,6 +61,17 @@
 // augmented Gamma holds as in the paper. b^ has its own bounds (projection as theta^'s) and is
 // not leaked by sigma/e-modification (its prior is zero, a current is not a model error); it
 // is part of one dive, not of the vehicle: reset() zeroes it, set_estimate() leaves it alone.
+//
+// Integral action (issue 21; off unless Config::integral_max has a nonzero entry), Slotine and
+// Li's form (Applied Nonlinear Control, 1991, sec. 7.1.3, s = e' + 2 lambda e + lambda^2 int e)
+// fitted to the paper's structure: for a DOF with it, with I = int x~ dt,
+//   a_x = x_d'' - 3 lambda x~' - 3 lambda^2 x~ - lambda^3 I     (22 with a third pole at -lambda)
+//   s   = x~' + 2 lambda x~ + lambda^2 I  = (p + lambda)^2 I     (23's counterpart)
+// so that x'' - a_x = (p + lambda)^3 I = (p + lambda) s, the identity (22)-(23) give the paper's
+// error model: s is the same first-order filter of the model error, and the update law and its
+// Lyapunov function (24)-(29) hold with this s. Anti-wind-up: I integrates only while the DOF's
+// command is not cut by RMA (f_a = 1) or while it unwinds, and |I_i| <= integral_max_i.
+// RMD's filter is built for (23)'s s and is refused with it (kIntegralWithRmd).
 #pragma once
 
 #include <Eigen/Core>
@@ -89,6 +100,9 @@ class MracController {
   struct Config {
     Vec omega0_rad_s = Vec::Constant(S(0.25));  ///< reference-model natural frequency, eq (34)
     Vec zeta = Vec::Constant(S(1));             ///< reference-model relative damping, eq (34)
+    /// Rate limit of the input r of (34) [m/s for x, y, z; rad/s for roll, pitch, yaw]; 0: none
+    /// (the paper's model). See ReferenceModel2::shape().
+    Vec ref_rate_max = Vec::Zero();
     Vec lambda_rad_s = Vec::Constant(S(0.25));  ///< pole of (22)-(23); lambda <= omega_0 keeps (36) SPR
     ParamVec gamma_inv = ParamVec::Ones();      ///< diagonal of Gamma^-1, eq (28)
     ParamVec theta0 = ParamVec::Ones();         ///< initial estimate theta^(0)
@@ -120,6 +134,9 @@ class MracController {
     Vec bias_gamma_inv = Vec::Zero();       ///< diagonal of Gamma_b^-1 [N or N m per unit of B^T J^-1 s, per s]
     Vec bias_min = Vec::Constant(S(-1e6));  ///< projection bounds of b^ [N, N m]
     Vec bias_max = Vec::Constant(S(1e6));
+
+    /// Integral action (file comment): bound of |int x~ dt| per DOF [m s, rad s]; 0 = none.
+    Vec integral_max = Vec::Zero();
 
     /// Bit i set: DOF i is controlled. An uncontrolled DOF gets no reference model, no
     /// command (tau_i = 0) and its row of Phi takes no part in the adaptation.
@@ -174,6 +191,7 @@ class MracController {
     active_mask_ = cfg.controlled_mask;
     for (int i = 0; i < N; ++i) {
       ref_[i].set_parameters(cfg.omega0_rad_s(i), cfg.zeta(i));
+      ref_[i].set_rate_limit(cfg.ref_rate_max(i));
       rmd_[i].configure(cfg.rmd_t_m_s(i), cfg.rmd_t_n_s(i), cfg.dt_nominal_s);
     }
     configured_ = true;
@@ -193,6 +211,7 @@ class MracController {
     f_a_.setOnes();
     s_.setZero();
     s_adapt_.setZero();
+    integ_e_.setZero();
     tau_first_.setZero();
     over_s_.setZero();
     gate_closed_ = false;
@@ -235,6 +254,7 @@ class MracController {
   /// the parameter estimates: what a vehicle does when it is re-armed.
   void restart_reference() {
     started_ = false;
+    integ_e_.setZero();
     for (int i = 0; i < N; ++i) {
       rmd_[i].reset();
     }
@@ -269,10 +289,15 @@ class MracController {
       if (!started_ || !controlled(i) || ((newly_active >> i) & 1U) != 0U) {
         ref_state_[i].x_d = m.x(i);
         ref_state_[i].xdot_d = xdot(i);
+        ref_state_[i].r_s = m.x(i);
+        integ_e_(i) = S(0);
       }
     }
     started_ = true;
     stepped_mask_ = active_mask_;
+    // The input this step's model sees: r, or r rate limited (ref_rate_max).
+    Reference shaped;
+    for (int i = 0; i < N; ++i) shaped.r(i) = ref_[i].shape(ref_state_[i], ref.r(i), dt_s);
 
     Vec& x_d = x_d_step_;
     Vec& xdot_d = xdot_d_step_;
@@ -283,15 +308,22 @@ class MracController {
     const Vec e = m.x - x_d;         // x~
     const Vec edot = xdot - xdot_d;  // x~'
     const Vec& lambda = cfg_.lambda_rad_s;
-    // eq (22) without the feed-forward: -2 lambda x~' - lambda^2 x~
-    const Vec feedback = -(S(2) * lambda.cwiseProduct(edot) + lambda.cwiseProduct(lambda).cwiseProduct(e));
+    // eq (22) without the feed-forward: -2 lambda x~' - lambda^2 x~; with integral action
+    // -3 lambda x~' - 3 lambda^2 x~ - lambda^3 I (file comment)
+    Vec feedback = -(S(2) * lambda.cwiseProduct(edot) + lambda.cwiseProduct(lambda).cwiseProduct(e));
+    for (int i = 0; i < N; ++i) {
+      if (cfg_.integral_max(i) > S(0)) {
+        const S l = lambda(i);
+        feedback(i) = -(S(3) * l * edot(i) + S(3) * l * l * e(i) + l * l * l * integ_e_(i));
+      }
+    }
 
     // 2.-5. First pass with f_a = 1.
     f_a_.setOnes();
     Regressor phi;
     BiasRegressor bias_phi;
     if (bias_on_) model_.bias_regressor(kin, bias_phi);
-    Vec tau = command_for(m, kin, ref, feedback, bias_phi, phi);
+    Vec tau = command_for(m, kin, shaped, feedback, bias_phi, phi);
     tau_first_ = tau;
 
     // 6. RMA, eq (33), acting in this step.
@@ -305,7 +337,7 @@ class MracController {
         adjusted = adjusted || f_a_(i) < S(1);
       }
       if (adjusted) {
-        tau = command_for(m, kin, ref, feedback, bias_phi, phi);
+        tau = command_for(m, kin, shaped, feedback, bias_phi, phi);
       }
     }
     if (!tau.allFinite()) {
@@ -315,6 +347,12 @@ class MracController {
 
     // 7. Tracking measure, eq (23), and the RMD error s', eq (45).
     s_ = edot + lambda.cwiseProduct(e);
+    for (int i = 0; i < N; ++i) {
+      if (cfg_.integral_max(i) > S(0)) {
+        const S l = lambda(i);
+        s_(i) = edot(i) + S(2) * l * e(i) + l * l * integ_e_(i);
+      }
+    }
     if (cfg_.rmd_enabled) {
       for (int i = 0; i < N; ++i) {
         if (!controlled(i)) {
@@ -420,9 +458,19 @@ class MracController {
       latched_.merge(out.faults);
     }
 
+    // Integral of x~ to k+1: held while RMA cuts the DOF's command, unless it unwinds.
+    for (int i = 0; i < N; ++i) {
+      const S lim = cfg_.integral_max(i);
+      if (!(lim > S(0)) || !controlled(i)) continue;
+      const S grow = e(i) * dt_s;
+      if (f_a_(i) < S(1) && grow * integ_e_(i) > S(0)) continue;
+      const S integ = integ_e_(i) + grow;
+      integ_e_(i) = integ > lim ? lim : (integ < -lim ? -lim : integ);
+    }
+
     // 9. Reference model to k+1 with this step's f_a.
     for (int i = 0; i < N; ++i) {
-      ref_[i].propagate(ref_state_[i], ref.r(i), f_a_(i), dt_s);
+      ref_[i].propagate(ref_state_[i], shaped.r(i), f_a_(i), dt_s);
     }
 
     out.tau = tau;
@@ -441,6 +489,8 @@ class MracController {
   [[nodiscard]] ReferenceModelState<S> next_reference_state(int i) const { return ref_state_[i]; }
   /// RMA factors used in the last step (1 where RMA is off or idle).
   [[nodiscard]] const Vec& f_a() const { return f_a_; }
+  /// Integral of x~ the next step uses [m s, rad s] (zero without integral action).
+  [[nodiscard]] const Vec& error_integral() const { return integ_e_; }
   /// Tracking measure s (23) of the last step.
   [[nodiscard]] const Vec& s() const { return s_; }
   /// Error that drove the last update: s, or s' (45) with RMD on.
@@ -458,13 +508,16 @@ class MracController {
         !std::isfinite(c.dt_nominal_s) || !c.sigma_1_s.allFinite() || !std::isfinite(c.e_mod_nu) ||
         !c.dead_zone.allFinite() || !c.gate_s_max.allFinite() || !std::isfinite(c.gate_window_s) ||
         !c.bias_gamma_inv.allFinite() || !c.bias_min.allFinite() || !c.bias_max.allFinite() ||
-        !std::isfinite(c.gate_max_hold_s)) {
+        !std::isfinite(c.gate_max_hold_s) || !c.ref_rate_max.allFinite() || !c.integral_max.allFinite()) {
       return ConfigError::kNonFinite;
     }
     if ((c.sigma_1_s.array() < S(0)).any() || c.e_mod_nu < S(0) || (c.dead_zone.array() < S(0)).any() ||
         (c.gate_s_max.array() < S(0)).any() || !(c.gate_window_s > S(0)) || c.gate_max_hold_s < S(0)) {
       return ConfigError::kRobustNegative;
     }
+    if ((c.ref_rate_max.array() < S(0)).any()) return ConfigError::kRateLimitNegative;
+    if ((c.integral_max.array() < S(0)).any()) return ConfigError::kRobustNegative;
+    if (c.rmd_enabled && (c.integral_max.array() > S(0)).any()) return ConfigError::kIntegralWithRmd;
     if ((c.omega0_rad_s.array() <= S(0)).any()) return ConfigError::kOmegaNotPositive;
     if ((c.zeta.array() <= S(0)).any()) return ConfigError::kZetaNotPositive;
     if ((c.lambda_rad_s.array() <= S(0)).any()) return ConfigError::kLambdaNotPositive;
@@ -537,6 +590,7 @@ class MracController {
   Vec xdot_d_step_ = Vec::Zero();
   Vec f_a_ = Vec::Ones();
   Vec s_ = Vec::Zero();
+  Vec integ_e_ = Vec::Zero();
   Vec s_adapt_ = Vec::Zero();
   Vec tau_first_ = Vec::Zero();
   FaultSet latched_{};

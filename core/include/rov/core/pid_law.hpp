@@ -47,6 +47,7 @@ class PidLaw {
   struct Config {
     Vec omega0_rad_s = Vec::Constant(S(0.3));  ///< reference model (34), as the adaptive law's
     Vec zeta = Vec::Constant(S(1));
+    Vec ref_rate_max = Vec::Zero();            ///< rate limit of r [m/s, rad/s]; 0: none (ReferenceModel2::shape)
     Vec kp_outer = Vec::Constant(S(1));        ///< position/angle P [1/s]
     Vec outer_limit = Vec::Constant(S(1));     ///< |correction of the velocity/rate target| [m/s, rad/s]
     Vec kp = Vec::Constant(S(10));             ///< inner P [N s/m, N m s/rad]
@@ -69,9 +70,10 @@ class PidLaw {
   static ConfigError validate(const Config& c) {
     if (!c.omega0_rad_s.allFinite() || !c.zeta.allFinite() || !c.kp_outer.allFinite() || !c.outer_limit.allFinite() ||
         !c.kp.allFinite() || !c.ki.allFinite() || !c.kd.allFinite() || !c.imax.allFinite() ||
-        !std::isfinite(c.d_filter_hz) || !std::isfinite(c.dt_max_s)) {
+        !std::isfinite(c.d_filter_hz) || !std::isfinite(c.dt_max_s) || !c.ref_rate_max.allFinite()) {
       return ConfigError::kNonFinite;
     }
+    if ((c.ref_rate_max.array() < S(0)).any()) return ConfigError::kRateLimitNegative;
     if ((c.omega0_rad_s.array() <= S(0)).any()) return ConfigError::kOmegaNotPositive;
     if ((c.zeta.array() <= S(0)).any()) return ConfigError::kZetaNotPositive;
     if ((c.kp_outer.array() < S(0)).any() || (c.outer_limit.array() < S(0)).any() || (c.kp.array() < S(0)).any() ||
@@ -88,7 +90,10 @@ class PidLaw {
     const ConfigError err = validate(cfg);
     if (err != ConfigError::kOk) return err;
     cfg_ = cfg;
-    for (int i = 0; i < N; ++i) ref_[i].set_parameters(cfg.omega0_rad_s(i), cfg.zeta(i));
+    for (int i = 0; i < N; ++i) {
+      ref_[i].set_parameters(cfg.omega0_rad_s(i), cfg.zeta(i));
+      ref_[i].set_rate_limit(cfg.ref_rate_max(i));
+    }
     active_mask_ = cfg.controlled_mask;
     configured_ = true;
     reset();
@@ -135,11 +140,14 @@ class PidLaw {
       if (!started_ || !controlled(i) || ((newly_active >> i) & 1U) != 0U) {
         ref_state_[i].x_d = m.x(i);
         ref_state_[i].xdot_d = xdot(i);
+        ref_state_[i].r_s = m.x(i);
         if (!controlled(i)) integ_(i) = S(0);
       }
     }
     started_ = true;
     stepped_mask_ = active_mask_;
+    Vec r_shaped;  // the input this step's model sees (ref_rate_max)
+    for (int i = 0; i < N; ++i) r_shaped(i) = ref_[i].shape(ref_state_[i], ref.r(i), dt_s);
 
     // 1. Outer P on the earth-frame error, the target rate v_t.
     Vec v_t;
@@ -201,7 +209,7 @@ class PidLaw {
       integ_(i) = next;
     }
     // 0. Reference model to k+1.
-    for (int i = 0; i < N; ++i) ref_[i].propagate(ref_state_[i], ref.r(i), S(1), dt_s);
+    for (int i = 0; i < N; ++i) ref_[i].propagate(ref_state_[i], r_shaped(i), S(1), dt_s);
 
     out.tau = tau;
     out.valid = true;

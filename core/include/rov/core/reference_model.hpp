@@ -14,6 +14,20 @@
 //   c = cosh(delta h), s = sinh(delta h)/delta    (delta^2 > 0; cos/sin when delta^2 < 0),
 // evaluated with its Taylor series when |delta^2 h^2| is small (this covers the critically
 // damped case zeta = 1, f_a = 1 where delta = 0). No integration error is made.
+//
+// Input shaping (optional, off by default): the r the model sees may be rate limited, r_s
+// moving toward the commanded r by at most rate * h per step (shape()). This is a command
+// pre-filter, not a change of (34): the model stays linear and exact, and the adaptive law's
+// error dynamics do not see it (r is exogenous to them). With zeta >= 1 and f_a = 1 it bounds
+// the model's rate: x_d' is r_s' filtered by w0^2 / (s^2 + 2 zeta w0 s + w0^2), whose impulse
+// response is nonnegative for zeta >= 1 (two real poles) with unit area, so
+// |x_d'| <= max |r_s'| = rate; and x_d'' is bounded by the L1 norm of s w0^2 / (s + w0)^2's
+// impulse response times rate, 2 w0 rate / e ~ 0.74 w0 rate at zeta = 1. Fossen (2011,
+// Handbook of Marine Craft Hydrodynamics and Motion Control, Sec. 10.2.1) bounds a
+// reference model's velocity with saturating elements inside the model; limiting its input
+// gives the same bound and keeps the closed-form discretization. RMA's f_a < 1 lowers the
+// effective damping (zeta sqrt(f_a)) and may let x_d' overshoot the rate a little while a
+// thruster saturates.
 #pragma once
 
 #include <cmath>
@@ -24,6 +38,7 @@ template <typename S>
 struct ReferenceModelState {
   S x_d{0};     ///< desired position/angle [m or rad]
   S xdot_d{0};  ///< desired rate [m/s or rad/s]
+  S r_s{0};     ///< shaped (rate-limited) input r of the last step [m or rad]
 };
 
 template <typename S>
@@ -33,6 +48,24 @@ class ReferenceModel2 {
   void set_parameters(S omega0_rad_s, S zeta) {
     omega0_ = omega0_rad_s;
     zeta_ = zeta;
+  }
+
+  /// Rate limit of the input r [m/s or rad/s]; 0 (the default): none, r passes unchanged.
+  /// Checked (finite, >= 0) by the controller's configure().
+  void set_rate_limit(S rate) { rate_ = rate; }
+
+  /// This step's shaped input: st.r_s moved toward r by at most rate * h (h [s]), stored
+  /// in st and returned. Without a limit it is r itself, bit for bit. Set st.r_s where the
+  /// model state is (re)started so the shaped input starts where the model does.
+  S shape(ReferenceModelState<S>& st, S r, S h) const {
+    if (!(rate_ > S(0))) {
+      st.r_s = r;
+      return r;
+    }
+    const S max_step = rate_ * h;
+    const S d = r - st.r_s;
+    st.r_s += d > max_step ? max_step : (d < -max_step ? -max_step : d);
+    return st.r_s;
   }
 
   /// Model acceleration for the current state, eq (34) scaled by f_a (Fig. 5) [m/s^2 or rad/s^2].
@@ -76,10 +109,12 @@ class ReferenceModel2 {
 
   [[nodiscard]] S omega0() const { return omega0_; }
   [[nodiscard]] S zeta() const { return zeta_; }
+  [[nodiscard]] S rate_limit() const { return rate_; }
 
  private:
   S omega0_{1};
   S zeta_{1};
+  S rate_{0};
 };
 
 }  // namespace rov::core

@@ -44,6 +44,7 @@ class SwitchedLaw {
       typename Pid::Config pc = cfg.pid;
       pc.omega0_rad_s = cfg.omega0_rad_s;
       pc.zeta = cfg.zeta;
+      pc.ref_rate_max = cfg.ref_rate_max;
       pc.controlled_mask = cfg.controlled_mask;
       pc.dt_max_s = cfg.dt_max_s;
       const ConfigError perr = pid_.configure(pc);

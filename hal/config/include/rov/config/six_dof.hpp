@@ -42,6 +42,10 @@ struct ControllerSettings {
   Law law = Law::kPaper;
   std::uint32_t dof_mask = 0x3F;
   std::array<double, 6> omega0{}, zeta{}, lambda{};
+  // Rate limits of the reference input r (core/reference_model.hpp shape()), 0 = none: the
+  // speed a set-point step is flown at in x, y, z [m/s] and the turn rate in roll, pitch, yaw
+  // [deg/s] (ArduSub's WPNAV_SPEED / ATC rate limits play this part).
+  std::array<double, 3> reference_speed_max_m_s{}, reference_rate_max_deg_s{};
   bool rmd = false, rma = false, normalize = true, projection = false;
   double rmd_t_m_s = 0.05, rmd_t_n_s = 0.05;
   std::array<double, 22> gamma_inv{};
@@ -60,6 +64,10 @@ struct ControllerSettings {
   std::array<double, 6> bias_gamma_inv{};  ///< force n, e, d [N per m/s per s]; moment x, y, z [N m per rad/s per s]
   double bias_force_max_n = 100.0;         ///< |earth-fixed force bias| bound per axis [N]
   double bias_moment_max_n_m = 10.0;       ///< |body moment bias| bound per axis [N m]
+  // [controller.integral] (law = "paper" or "disturbance", rmd off): integral action of
+  // core/mrac.hpp, bounded by the force it may hold, M0_ii lambda_i^3 |int e_i dt| (0 = none)
+  double integral_force_max_n = 0.0;     ///< x, y, z [N]
+  double integral_moment_max_n_m = 0.0;  ///< roll, pitch, yaw [N m]
   // [controller.pid] (law = "pid"): core/pid_law.hpp, per DOF in eta order
   std::array<double, 6> pid_kp_outer{}, pid_outer_limit{}, pid_kp{}, pid_ki{}, pid_kd{}, pid_imax{};
   double pid_d_filter_hz = 5.0;
@@ -68,7 +76,8 @@ struct ControllerSettings {
   VehicleDescription estimate;  ///< source of theta^(0)
 };
 
-/// Reads a [controller] table (keys: dofs, omega0_rad_s, zeta, lambda_rad_s, rmd, rmd_t_m_s,
+/// Reads a [controller] table (keys: law, dofs, omega0_rad_s, zeta, reference_speed_max_m_s,
+/// reference_rate_max_deg_s, lambda_rad_s, rmd, rmd_t_m_s,
 /// rmd_t_n_s, rma, normalize, projection, [gamma_inv], [initial_estimate], [robust] with
 /// sigma_1_s, e_mod_nu, dead_zone, [gate] with s_max, window_s, min_depth_m, min_desat_scale);
 /// errors go to r.
