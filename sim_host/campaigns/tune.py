@@ -84,7 +84,7 @@ def per_dof(p):
 # The reference input's rate limits (core/reference_model.hpp shape()): part of the reference
 # both laws fly, like omega_0, and not tuned; rov_firmware.toml's.
 REF_LIMITS = """reference_speed_max_m_s = [0.25, 0.25, 0.25]
-reference_rate_max_deg_s = [20.0, 20.0, 20.0]
+reference_rate_max_deg_s = [45.0, 45.0, 45.0]
 """
 
 
@@ -204,7 +204,7 @@ def firmware_controller(xy, path=FIRMWARE_FILE):
     lambda_x = lambda_y = xy."""
     import re
     text = open(path).read()
-    start = text.index("[controller]\n")
+    start = re.search(r"^\[controller\]\n", text, flags=re.M).start()
     nxt = re.search(r"\n\[(?!controller)", text[start:])
     end = start + nxt.start() + 1 if nxt else len(text)
     ctl = text[start:end]

@@ -96,16 +96,16 @@ check "[ \$(tail -n +2 '$tmp/sea/summary.csv' | wc -l) -eq 6 ]" "sea_small: not 
 # ratio). Station keeping, 4 x 2 min: the firmware's law holds station where the paper's drifts
 # metres downstream (measured 507 x in x, 644 x in y, 247 x in yaw), and stays within 3 x of the
 # PID baseline (measured pid / firmware: x 0.82, y 2.24, yaw 0.69, at 2-5 mm). Lawn-mower, 4 x
-# 200 s (the first pattern, estimates still learning): the firmware's law tracks x 1.21 x and y
-# 1.06 x tighter than the PID, which holds pitch 1.3 x and yaw 1.03 x tighter in these first
-# minutes (the one-hour tables: x 1.6 x, y 1.9 x for the firmware's law, pitch and yaw even).
+# 200 s (the first pattern, estimates still learning): the firmware's law tracks x 1.24 x, y
+# 1.07 x and yaw 1.66 x tighter than the PID, which holds pitch 1.3 x tighter in these first
+# minutes (the one-hour tables: x 1.5 x, y 1.9 x, yaw 1.7 x for the firmware's law, pitch even).
 # The bounds below are the measured ratios with margin.
 laws="$src/tests/sitl/compare_laws.py"
 check "python3 '$laws' '$tmp/sea/summary.csv' firmware paper x:50 y:50 yaw:20" "sea_small: firmware against paper"
 check "python3 '$laws' '$tmp/sea/summary.csv' firmware pid x:0.333 y:0.333 yaw:0.333" "sea_small: firmware within 3 x of pid"
 "$sim" campaign "$src/sim_host/campaigns/lawnmower_small.toml" --out "$tmp/lm" --no-plot >"$tmp/lm.out" 2>"$tmp/lm.err"
 check "[ $? -eq 0 ]" "lawnmower_small.toml failed: $(tail -2 "$tmp/lm.err")"
-check "python3 '$laws' '$tmp/lm/summary.csv' firmware pid x:1.1 y:0.9 pitch:0.6 yaw:0.8" "lawnmower_small: firmware against pid"
+check "python3 '$laws' '$tmp/lm/summary.csv' firmware pid x:1.1 y:0.9 pitch:0.6 yaw:1.3" "lawnmower_small: firmware against pid"
 
 [ $fail -eq 0 ] && echo "campaign CLI: all checks passed"
 exit $fail

@@ -200,7 +200,7 @@ TEST(ScenariosOnEstimate, PositionHoldFor120s) {
 // The law rov_firmware.toml ships, on the estimate in a 0.3 m/s current (poshold_nav_current.toml,
 // README "In a current"): the file's [controller] is the firmware's (but dofs), and it holds.
 // This is tune.py's nav check at the shipped lambda_xy 2.52 (the nav cap's choice). The run: the
-// estimate valid from the first report on, horizontal RMS 4.15 cm after 30 s, largest 10.0 cm
+// estimate valid from the first report on, horizontal RMS 4.19 cm after 30 s, largest 10.0 cm
 // (the start, before b^ has learnt the current), depth within 1.4 cm, roll within 0.35 deg.
 // Bounds about 1.5-2 times that. The tuning's gains (controllers/disturbance.toml) lose the
 // estimate on this scenario within 90 s; so does lambda_xy 3.55 with the shipped bias.
