@@ -23,7 +23,8 @@
 // response is nonnegative for zeta >= 1 (two real poles) with unit area, so
 // |x_d'| <= max |r_s'| = rate; and x_d'' is bounded by the L1 norm of s w0^2 / (s + w0)^2's
 // impulse response times rate, 2 w0 rate / e ~ 0.74 w0 rate at zeta = 1. Fossen (2011,
-// Handbook of Marine Craft Hydrodynamics and Motion Control, Sec. 10.2.1) bounds a
+// Handbook of Marine Craft Hydrodynamics and Motion Control, the guidance chapter's reference
+// models; section number not checked here) bounds a
 // reference model's velocity with saturating elements inside the model; limiting its input
 // gives the same bound and keeps the closed-form discretization. RMA's f_a < 1 lowers the
 // effective damping (zeta sqrt(f_a)) and may let x_d' overshoot the rate a little while a
