@@ -63,7 +63,7 @@
 // is part of one dive, not of the vehicle: reset() zeroes it, set_estimate() leaves it alone.
 //
 // Integral action (issue 21; off unless Config::integral_max has a nonzero entry), Slotine and
-// Li's form (Applied Nonlinear Control, 1991, sec. 7.1.3, s = e' + 2 lambda e + lambda^2 int e)
+// Li's form (Applied Nonlinear Control, 1991, ch. 7: s = (d/dt + lambda)^2 int e)
 // fitted to the paper's structure: for a DOF with it, with I = int x~ dt,
 //   a_x = x_d'' - 3 lambda x~' - 3 lambda^2 x~ - lambda^3 I     (22 with a third pole at -lambda)
 //   s   = x~' + 2 lambda x~ + lambda^2 I  = (p + lambda)^2 I     (23's counterpart)
